@@ -1,0 +1,1 @@
+//! physics of the compaction FMU

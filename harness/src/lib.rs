@@ -1,0 +1,1 @@
+//! co-simulation master
