@@ -1,1 +1,12 @@
-//! co-simulation master
+//! Co-simulation master for FMI 2.0 co-simulation FMUs.
+//!
+//! - [`fmu`]: import of any FMI 2.0 CS FMU (archive, model description, library, instance).
+//! - [`system`]: the TOML system description and its checks against the model descriptions.
+//! - [`master`]: fixed-step Jacobi and Gauss-Seidel coupling with a stability guard.
+//! - [`record`]: recorded results, FMPy-compatible CSV and the run summary.
+
+pub mod error;
+pub mod fmu;
+
+pub use error::{Error, Result};
+pub mod inspect;
