@@ -1,1 +1,65 @@
-fn main() {}
+//! Project tasks. `cargo xtask fmu [NAME...]` builds the FMUs' shared libraries in release mode and
+//! packages each into target/fmu/<Name>.fmu (modelDescription.xml and documentation generated
+//! from the model's variable table by fmi2-slave).
+
+use fmi2_slave::Model;
+use fmi2_slave::package::write_fmu;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+/// One packaged FMU: the cargo package of its cdylib, the library's file stem, and the writer.
+struct Fmu {
+    name: &'static str,
+    package: &'static str,
+    library: &'static str,
+    write: fn(&Path, &Path) -> Result<PathBuf, String>,
+}
+
+fn fmus() -> Vec<Fmu> {
+    vec![Fmu { name: fmu_seat::SeatFmu::NAME, package: "fmu-seat-export", library: "seat_fmu", write: write_fmu::<fmu_seat::SeatFmu> }]
+}
+
+fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target"))
+}
+
+fn package(selected: &[String]) -> Result<(), String> {
+    let all = fmus();
+    let chosen: Vec<&Fmu> = all.iter().filter(|f| selected.is_empty() || selected.iter().any(|s| s == f.name)).collect();
+    if chosen.is_empty() {
+        let names: Vec<_> = all.iter().map(|f| f.name).collect();
+        return Err(format!("no FMU named {selected:?}; known: {}", names.join(", ")));
+    }
+    let mut cargo = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    cargo.args(["build", "--release", "--quiet"]);
+    for f in &chosen {
+        cargo.args(["-p", f.package]);
+    }
+    let status = cargo.status().map_err(|e| format!("cannot run cargo: {e}"))?;
+    if !status.success() {
+        return Err("cargo build of the FMU libraries failed".into());
+    }
+    let release = target_dir().join("release");
+    let out = target_dir().join("fmu");
+    for f in chosen {
+        let library = release.join(format!("lib{}.so", f.library));
+        let path = (f.write)(&library, &out)?;
+        println!("{}", path.canonicalize().unwrap_or(path).display());
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("fmu") => package(&args[1..]),
+        _ => Err("usage: cargo xtask fmu [NAME...]   build and package the FMUs into target/fmu/".into()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("xtask: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
