@@ -1,0 +1,532 @@
+//! The drum-soil model (thesis section 2.3) as an exact piecewise-linear solver with located phase switches.
+//!
+//! Each phase is a linear ODE with constant coefficients once the vibrator frequency and the mount-force
+//! input are held over a step, so the augmented state (incl. cos/sin of the vibrator phase and a constant 1)
+//! is advanced exactly by x(t+h) = exp(A h) x(t). The fast soil pole (-(k_sp+k_se)/c_se, up to 4600 1/s)
+//! is therefore integrated exactly: results do not depend on the step. Phase switches are roots of linear
+//! functionals of the state; they are detected on a sub-grid of `samples_per_cycle` per vibrator cycle and
+//! located by bracketed root finding on the exact solution to `event_tolerance` x period.
+//!
+//! Coordinates (positive up, relative to static equilibrium, Eq 2.25): y_d drum, y_f frame. Soil
+//! compressions are positive when compressed: s = z_se (elastic), p (plastic, from the initial surface),
+//! F = F_sTot (Eq 2.26, total soil force, compressive). Drum depth below the initial soil surface
+//! u = delta_stat - y_d; in contact u = p + s.
+//!
+//! Phase rule (the thesis's conditions 'drum moving down' / 'up', section 2.3.1, are replaced by the
+//! physically consistent plastic-flow rule, see DOCUMENTATION in fmu.rs):
+//! - Loading L: contact and plastic flow, p' = F'/k_sp >= 0. Ends when p' would turn negative (force peak) -> U.
+//! - Unloading U: contact, plastic element locked (k_sp -> inf), F = k_se s + c_se s'. Ends when F reaches 0
+//!   (lift-off) -> H, or when F starts to grow again (F' = 0 upward) -> L.
+//! - Hop H: no contact, F = 0; the soil recovers elastically (c_se s' + k_se s = 0). Ends when the drum
+//!   reaches the soil surface -> L.
+//! With this rule F, p, s, y, v are continuous at every switch and each switch variable crosses zero with
+//! a nonzero rate, so there is no chattering.
+
+use crate::params::Params;
+use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+pub const N: usize = 10;
+pub type Mat = SMatrix<f64, N, N>;
+pub type Vecn = SVector<f64, N>;
+
+// State indices.
+pub const YD: usize = 0;
+pub const VD: usize = 1;
+pub const YF: usize = 2;
+pub const VF: usize = 3;
+pub const S: usize = 4;
+pub const F: usize = 5;
+pub const P: usize = 6;
+pub const COS: usize = 7;
+pub const SIN: usize = 8;
+pub const ONE: usize = 9;
+
+/// Drum-soil interaction phase (integer output `phase`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Phase {
+    Loading = 1,
+    Unloading = 2,
+    Hop = 3,
+}
+
+/// Stand-alone: the sprung frame m_1 - m_d sits on the mounts inside the model. Coupled: the mount force
+/// comes from the ride FMU (dynamic part; the static frame weight (m_1 - m_d) g is added here).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Mode {
+    StandAlone,
+    Coupled,
+}
+
+/// What happened during one vibrator cycle (phase of the eccentric from 2 pi k to 2 pi (k+1)).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct Cycle {
+    /// Time at the end of the cycle, s.
+    pub t_end: f64,
+    /// max F_sTot, N.
+    pub peak_force: f64,
+    /// Number of lift-offs (U -> H).
+    pub liftoffs: u32,
+    /// Number of landings (H -> L).
+    pub landings: u32,
+    /// Time in contact, s.
+    pub contact_time: f64,
+    /// Plastic deformation added in this cycle, m.
+    pub dp: f64,
+    /// Max soil deflection, m: depth below the initial soil surface with the plastic set of the earlier
+    /// impacts removed, u - (p_L - p_stat), p_L = plastic deformation when the current loading began.
+    /// This is the thesis's deflection 'from the soil surface prior to compaction' (section 4.7) for a
+    /// drum that meets fresh soil at every impact (the rolling drum of section 1.2.2).
+    pub max_depth: f64,
+    /// Section 5.3 measure of delta_plast: deflection (as max_depth) at the last end of unloading in the
+    /// cycle, less F_sTot/k_se there (None if the cycle had no unloading), m.
+    pub residual: Option<f64>,
+}
+
+impl Cycle {
+    fn new() -> Self {
+        Cycle { t_end: 0.0, peak_force: 0.0, liftoffs: 0, landings: 0, contact_time: 0.0, dp: 0.0, max_depth: f64::NEG_INFINITY, residual: None }
+    }
+}
+
+const MAX_CYCLES: usize = 64;
+/// Zero-length switch sequences longer than this mean an inconsistent phase rule: refuse rather than hang.
+const MAX_ZERO_SWITCHES: u32 = 8;
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+enum EvKind {
+    /// Phase switch to the given phase when g < 0.
+    Switch(Phase),
+    /// Drum turning point (v_d = 0), either direction: depth extreme.
+    Turn,
+}
+
+/// The model state and its solver. Plain data: Clone/Serialize give FMU state handling.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Engine {
+    pub params: Params,
+    pub mode: Mode,
+    pub t: f64,
+    pub x: Vecn,
+    pub phase: Phase,
+    /// Vibrator phase phi, rad, in [0, 2 pi); phi' = 2 pi f_v.
+    pub phi: f64,
+    /// Frequency and mount force of the current step.
+    pub f_v: f64,
+    pub mount_force: f64,
+    /// Cycle being recorded, and finished cycles (most recent last).
+    current: Cycle,
+    p_cycle_start: f64,
+    /// Plastic deformation at the start of the current (or last) loading phase, m.
+    p_load_start: f64,
+    /// Ground-following reference (positive down), m, and its rate, m/s: the mean plastic sinkage of the
+    /// last completed cycle, integrated. Outputs relative to it keep a coupled vehicle model from sinking
+    /// with the stationary 1-D soil (see fmu.rs).
+    pub ground: f64,
+    pub ground_rate: f64,
+    cycle_start_t: f64,
+    pub cycles: Vec<Cycle>,
+    pub n_cycles: u64,
+    /// Number of located phase switches (diagnostics).
+    pub n_switches: u64,
+}
+
+impl Engine {
+    /// Static equilibrium (Eq 2.25): drum at delta_stat below the initial surface, soil force m_1 g,
+    /// elastic part m_1 g / k_se, plastic part m_1 g / k_sp; frame on mounts compressed by its weight.
+    /// The statically loaded soil starts in unloading (plastic element locked).
+    pub fn new(params: Params, mode: Mode, f_v: f64, t0: f64) -> Result<Engine, String> {
+        params.validate().map_err(|e| e.to_string())?;
+        check_fv(f_v)?;
+        let w = params.machine.m_1 * params.machine.g;
+        let mut x = Vecn::zeros();
+        x[S] = w / params.soil.k_se;
+        x[F] = w;
+        x[P] = w / params.soil.k_sp;
+        x[COS] = 1.0;
+        x[ONE] = 1.0;
+        Ok(Engine {
+            params,
+            mode,
+            t: t0,
+            x,
+            phase: Phase::Unloading,
+            phi: 0.0,
+            f_v,
+            mount_force: 0.0,
+            current: Cycle::new(),
+            p_cycle_start: x[P],
+            p_load_start: x[P],
+            ground: 0.0,
+            ground_rate: 0.0,
+            cycle_start_t: t0,
+            cycles: Vec::new(),
+            n_cycles: 0,
+            n_switches: 0,
+        })
+    }
+
+    fn omega(&self) -> f64 {
+        2.0 * PI * self.f_v
+    }
+
+    /// p_stat = m_1 g / k_sp: the plastic share of the static deflection.
+    pub fn p_stat(&self) -> f64 {
+        self.params.machine.m_1 * self.params.machine.g / self.params.soil.k_sp
+    }
+
+    /// System matrix of `phase` for the current frequency and mount-force input.
+    pub fn matrix(&self, phase: Phase) -> Mat {
+        let m = &self.params.machine;
+        let so = &self.params.soil;
+        let w = self.omega();
+        let fc = m.eccentric_moment * w * w; // F_cent, Eq 2.24
+        let mf = m.m_1 - m.m_d;
+        let mut a = Mat::zeros();
+        // Drum: m_d v' = -m_d g + F_mount + F_sTot - F_cent sin(phi)  (thesis F(t) acts downward, Eq 2.20)
+        a[(YD, VD)] = 1.0;
+        let mut drum = [0.0; N];
+        drum[ONE] = -m.m_d * m.g - mf * m.g;
+        match self.mode {
+            Mode::StandAlone => {
+                drum[YF] += m.k_d;
+                drum[YD] -= m.k_d;
+                drum[VF] += m.c_d;
+                drum[VD] -= m.c_d;
+                // Frame: (m_1 - m_d) y_f'' = -k_d (y_f - y_d) - c_d (v_f - v_d); its weight is carried statically.
+                a[(YF, VF)] = 1.0;
+                if mf > 0.0 {
+                    a[(VF, YF)] = -m.k_d / mf;
+                    a[(VF, YD)] = m.k_d / mf;
+                    a[(VF, VF)] = -m.c_d / mf;
+                    a[(VF, VD)] = m.c_d / mf;
+                }
+            }
+            Mode::Coupled => {
+                drum[ONE] += self.mount_force;
+            }
+        }
+        if phase != Phase::Hop {
+            drum[F] = 1.0;
+        }
+        drum[SIN] = -fc;
+        for j in 0..N {
+            a[(VD, j)] = drum[j] / m.m_d;
+        }
+        match phase {
+            Phase::Loading => {
+                // s' = (F - k_se s)/c_se ; p' = -v_d - s' ; F' = k_sp p'   (Eqs 2.21-2.23 in rate form)
+                a[(S, F)] = 1.0 / so.c_se;
+                a[(S, S)] = -so.k_se / so.c_se;
+                a[(P, VD)] = -1.0;
+                a[(P, F)] = -1.0 / so.c_se;
+                a[(P, S)] = so.k_se / so.c_se;
+                for j in 0..N {
+                    a[(F, j)] = so.k_sp * a[(P, j)];
+                }
+            }
+            Phase::Unloading => {
+                // p locked; s' = -v_d ; F = k_se s + c_se s'  =>  F' = -k_se v_d - c_se v_d'
+                a[(S, VD)] = -1.0;
+                for j in 0..N {
+                    a[(F, j)] = -so.c_se * a[(VD, j)];
+                }
+                a[(F, VD)] -= so.k_se;
+            }
+            Phase::Hop => {
+                // Free elastic recovery of the soil: c_se s' + k_se s = 0; F = 0.
+                a[(S, S)] = -so.k_se / so.c_se;
+            }
+        }
+        // Vibrator: (cos phi)' = -w sin phi, (sin phi)' = w cos phi.
+        a[(COS, SIN)] = -w;
+        a[(SIN, COS)] = w;
+        a
+    }
+
+    /// Event functionals of `phase`: (kind, row); a switch fires when row . x < 0.
+    fn events(&self, phase: Phase, a: &Mat) -> Vec<(EvKind, SVector<f64, N>)> {
+        let so = &self.params.soil;
+        let mut ev = Vec::with_capacity(3);
+        match phase {
+            Phase::Loading => {
+                // p' >= 0
+                ev.push((EvKind::Switch(Phase::Unloading), a.row(P).transpose()));
+            }
+            Phase::Unloading => {
+                let mut f = Vecn::zeros();
+                f[F] = 1.0;
+                ev.push((EvKind::Switch(Phase::Hop), f));
+                // -F' >= 0 while unloading
+                ev.push((EvKind::Switch(Phase::Loading), -a.row(F).transpose()));
+            }
+            Phase::Hop => {
+                // gap = y_d - (delta_stat - p - s) >= 0
+                let mut g = Vecn::zeros();
+                g[YD] = 1.0;
+                g[P] = 1.0;
+                g[S] = 1.0;
+                g[ONE] = -self.params.delta_stat();
+                ev.push((EvKind::Switch(Phase::Loading), g));
+            }
+        }
+        let _ = so;
+        let mut v = Vecn::zeros();
+        v[VD] = 1.0;
+        ev.push((EvKind::Turn, v));
+        ev
+    }
+
+    /// Sets the inputs held over the next step.
+    pub fn set_inputs(&mut self, f_v: f64, mount_force: f64) -> Result<(), String> {
+        check_fv(f_v)?;
+        if !mount_force.is_finite() || mount_force.abs() > 1.0e8 {
+            return Err(format!("mount.force = {mount_force} N is outside the allowed range [-1e8, 1e8] N"));
+        }
+        self.f_v = f_v;
+        self.mount_force = mount_force;
+        Ok(())
+    }
+
+    /// Drum acceleration, m/s^2 (from the current phase's equation, so it includes the soil force).
+    pub fn accel(&self) -> f64 {
+        let a = self.matrix(self.phase);
+        (a.row(VD) * self.x)[0]
+    }
+
+    /// Force the drum mounts exert on the drum, N, positive up, total (incl. the static frame weight).
+    pub fn mount_force_total(&self) -> f64 {
+        let m = &self.params.machine;
+        let stat = -(m.m_1 - m.m_d) * m.g;
+        match self.mode {
+            Mode::StandAlone => stat + m.k_d * (self.x[YF] - self.x[YD]) + m.c_d * (self.x[VF] - self.x[VD]),
+            Mode::Coupled => stat + self.mount_force,
+        }
+    }
+
+    /// Drum depth below the initial soil surface, m.
+    pub fn depth(&self) -> f64 {
+        self.params.delta_stat() - self.x[YD]
+    }
+
+    /// Soil deflection with the plastic set of earlier impacts removed (see [`Cycle::max_depth`]), m.
+    pub fn deflection_of(&self, x: &Vecn) -> f64 {
+        self.params.delta_stat() - x[YD] - (self.p_load_start - self.p_stat())
+    }
+
+    pub fn deflection(&self) -> f64 {
+        self.deflection_of(&self.x)
+    }
+
+    fn record_point(&mut self, x: &Vecn) {
+        let d = self.deflection_of(x);
+        if d > self.current.max_depth {
+            self.current.max_depth = d;
+        }
+        if x[F] > self.current.peak_force {
+            self.current.peak_force = x[F];
+        }
+    }
+
+    /// Advances by `h` with the inputs held. Errors name the cause; the state is then unchanged.
+    pub fn advance(&mut self, h: f64) -> Result<(), String> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!("step size {h} s must be a positive finite number"));
+        }
+        let backup = self.clone();
+        let r = self.advance_inner(h);
+        if r.is_err() {
+            *self = backup;
+        }
+        r
+    }
+
+    fn advance_inner(&mut self, h: f64) -> Result<(), String> {
+        let t_end = self.t + h;
+        let w = self.omega();
+        let period = 1.0 / self.f_v;
+        let h_s = period / self.params.numerics.samples_per_cycle;
+        let tol = self.params.numerics.event_tolerance * period;
+        let mut mats: [Option<(Mat, Mat)>; 3] = [None, None, None]; // (A, exp(A h_s)) per phase
+        let mut zero_switches = 0u32;
+        while t_end - self.t > 1e-12 * period {
+            // Vibrator states from the integrated phase (no drift).
+            self.x[COS] = self.phi.cos();
+            self.x[SIN] = self.phi.sin();
+            self.x[ONE] = 1.0;
+            let to_boundary = (2.0 * PI - self.phi) / w;
+            let mut dt = h_s.min(t_end - self.t);
+            let mut at_boundary = false;
+            if to_boundary <= dt * (1.0 + 1e-12) {
+                dt = to_boundary;
+                at_boundary = true;
+            }
+            let k = self.phase as usize - 1;
+            if mats[k].is_none() {
+                let a = self.matrix(self.phase);
+                mats[k] = Some((a, (a * h_s).exp()));
+            }
+            let (a, phi_hs) = mats[k].unwrap();
+            let prop = |tau: f64| -> Mat { if (tau - h_s).abs() <= 1e-15 * h_s { phi_hs } else { (a * tau).exp() } };
+            let x0 = self.x;
+            let x1 = prop(dt) * x0;
+            let events = self.events(self.phase, &a);
+            // Earliest switch in (0, dt].
+            let mut first: Option<(f64, Phase)> = None;
+            for (kind, c) in &events {
+                if let EvKind::Switch(to) = kind {
+                    let g = |tau: f64| (c.transpose() * (prop(tau) * x0))[0];
+                    let g1 = c.dot(&x1);
+                    if g1 >= 0.0 {
+                        continue;
+                    }
+                    let g0 = c.dot(&x0);
+                    // Tangential entry (g0 ~ 0 right after a switch): bracket from a probe just inside.
+                    let (lo, glo) = if g0 > 0.0 {
+                        (0.0, g0)
+                    } else {
+                        let tp = (1e-4 * dt).max(tol * 1e-3).min(dt * 0.5);
+                        let gp = g(tp);
+                        if gp > 0.0 { (tp, gp) } else { (0.0, f64::NAN) }
+                    };
+                    let tau = if glo.is_nan() { 0.0 } else { locate(&g, lo, glo, dt, g1, tol) };
+                    if first.is_none_or(|(tf, _)| tau < tf) {
+                        first = Some((tau, *to));
+                    }
+                }
+            }
+            let (tau, next) = match first {
+                Some((tau, to)) => (tau, Some(to)),
+                None => (dt, None),
+            };
+            // Turning points of the drum in (0, tau]: exact depth extremes.
+            let xt = if next.is_some() { prop(tau) * x0 } else { x1 };
+            if tau > 0.0 && x0[VD] * xt[VD] < 0.0 {
+                let c = events.iter().find(|(k, _)| *k == EvKind::Turn).unwrap().1;
+                let sgn = x0[VD].signum();
+                let g = |s: f64| sgn * (c.transpose() * (prop(s) * x0))[0];
+                let tt = locate(&g, 0.0, sgn * x0[VD], tau, sgn * xt[VD], tol);
+                let xe = prop(tt) * x0;
+                self.record_point(&xe);
+            }
+            // Accept the sub-step up to tau.
+            if self.phase != Phase::Hop {
+                self.current.contact_time += tau;
+            }
+            self.x = xt;
+            self.t += tau;
+            self.ground += self.ground_rate * tau;
+            self.phi += w * tau;
+            self.record_point(&xt);
+            if let Some(to) = next {
+                zero_switches = if tau == 0.0 { zero_switches + 1 } else { 0 };
+                if zero_switches > MAX_ZERO_SWITCHES {
+                    return Err(format!(
+                        "phase switching does not settle at t = {} s (phase {:?}); the soil parameters give an inconsistent state",
+                        self.t, self.phase
+                    ));
+                }
+                self.switch(to);
+            } else if at_boundary {
+                self.phi = 2.0 * PI;
+            }
+            if self.phi >= 2.0 * PI * (1.0 - 1e-13) {
+                self.phi = (self.phi - 2.0 * PI).max(0.0);
+                self.close_cycle();
+            }
+        }
+        Ok(())
+    }
+
+    /// Applies a phase switch, projecting the state onto the new phase's constraint.
+    fn switch(&mut self, to: Phase) {
+        let so = self.params.soil;
+        let from = self.phase;
+        if from == Phase::Unloading && to != Phase::Unloading {
+            // End of an unloading: the section 5.3 residual-depth measure.
+            self.current.residual = Some(self.deflection_of(&self.x) - self.x[F] / so.k_se);
+        }
+        match to {
+            Phase::Unloading => {
+                // F = k_se s + c_se s' with s' = -v_d (continuous: at p' = 0 this equals the loading force)
+                self.x[F] = so.k_se * self.x[S] - so.c_se * self.x[VD];
+            }
+            Phase::Hop => {
+                self.x[F] = 0.0;
+                self.current.liftoffs += 1;
+            }
+            Phase::Loading => {
+                if from == Phase::Hop {
+                    // Landing: the soil surface is where the drum is (removes the located-root offset).
+                    self.x[F] = 0.0;
+                    self.x[P] = self.params.delta_stat() - self.x[YD] - self.x[S];
+                    self.current.landings += 1;
+                }
+                self.p_load_start = self.x[P];
+            }
+        }
+        self.phase = to;
+        self.n_switches += 1;
+    }
+
+    fn close_cycle(&mut self) {
+        let mut c = self.current;
+        c.t_end = self.t;
+        c.dp = self.x[P] - self.p_cycle_start;
+        let dur = self.t - self.cycle_start_t;
+        if dur > 0.0 {
+            self.ground_rate = c.dp / dur;
+        }
+        self.cycle_start_t = self.t;
+        if self.cycles.len() == MAX_CYCLES {
+            self.cycles.remove(0);
+        }
+        self.cycles.push(c);
+        self.n_cycles += 1;
+        self.p_cycle_start = self.x[P];
+        self.current = Cycle::new();
+        let x = self.x;
+        self.record_point(&x);
+    }
+}
+
+fn check_fv(f_v: f64) -> Result<(), String> {
+    if !(f_v.is_finite() && (1.0..=200.0).contains(&f_v)) {
+        return Err(format!("vibrator.frequency = {f_v} Hz is outside the allowed range [1, 200] Hz"));
+    }
+    Ok(())
+}
+
+/// Root of g on [lo, hi] with g(lo) > 0 > g(hi) (Illinois regula falsi); returns a point on the
+/// violating side within `tol` of the root.
+fn locate(g: &dyn Fn(f64) -> f64, mut lo: f64, mut glo: f64, mut hi: f64, mut ghi: f64, tol: f64) -> f64 {
+    let mut side = 0i32;
+    for _ in 0..200 {
+        if hi - lo <= tol {
+            break;
+        }
+        let mut t = (lo * ghi - hi * glo) / (ghi - glo);
+        if !(t > lo && t < hi) {
+            t = 0.5 * (lo + hi);
+        }
+        // Keep the bracket shrinking geometrically even when regula falsi stalls.
+        let gt = g(t);
+        if gt >= 0.0 {
+            lo = t;
+            glo = gt;
+            if side == 1 {
+                ghi *= 0.5;
+            }
+            side = 1;
+        } else {
+            hi = t;
+            ghi = gt;
+            if side == -1 {
+                glo *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    hi
+}

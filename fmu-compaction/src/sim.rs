@@ -1,0 +1,152 @@
+//! In-process simulations for tests, RESULTS.md and the section 5.3 studies.
+
+use crate::engine::{Engine, Mode};
+use crate::params::Params;
+use crate::regime::{Regime, WINDOW, classify};
+use serde::{Deserialize, Serialize};
+
+/// How long to run and what to keep.
+#[derive(Debug, Clone, Copy)]
+pub struct SimOptions {
+    /// Simulated time, s. Transients decay with the frame mode on the mounts (about 5 Hz, zeta 0.12,
+    /// time constant 0.26 s), so 3 s leaves < 1e-4 of them.
+    pub duration: f64,
+    /// Communication steps per vibrator cycle (the step the engine is advanced by, and the sampling of
+    /// the trace and spectra). Results do not depend on it (tests/numerics.rs).
+    pub steps_per_cycle: usize,
+    /// Cycles at the end over which the summary is taken (even, for the f_v/2 component).
+    pub window: usize,
+    pub record: bool,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions { duration: 3.0, steps_per_cycle: 32, window: 16, record: false }
+    }
+}
+
+/// Sampled history (only with `record`).
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct Trace {
+    pub t: Vec<f64>,
+    /// Drum depth below the initial soil surface, m.
+    pub depth: Vec<f64>,
+    /// F_sTot, N.
+    pub force: Vec<f64>,
+    pub phase: Vec<i32>,
+}
+
+/// Steady-state figures over the last `window` cycles.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Summary {
+    pub regime: Regime,
+    pub f_cent: f64,
+    pub delta_stat: f64,
+    /// max F_sTot, N.
+    pub peak_force: f64,
+    /// Peak force of the smaller of alternating cycles (double jump), N.
+    pub peak_force_min: f64,
+    /// max depth below the (cycle's) soil surface, m (see `Cycle::max_depth`).
+    pub max_depth: f64,
+    /// Plastic deformation per cycle: mean, min, max over the window, m.
+    pub plastic_per_cycle: f64,
+    pub plastic_min: f64,
+    pub plastic_max: f64,
+    /// Section 5.3 delta_plast measure (deflection at end of unloading less F_sTot/k_se): min and max
+    /// over the cycles that contain an end of unloading (NaN if none), m.
+    pub residual_min: f64,
+    pub residual_max: f64,
+    pub contact_fraction: f64,
+    pub liftoffs_per_cycle: f64,
+    /// |F(f_v/2)| / |F(f_v)| of the force over the window (0 without a sub-harmonic).
+    pub subharmonic_force: f64,
+    /// Same for the drum displacement.
+    pub subharmonic_depth: f64,
+    pub trace: Option<Trace>,
+}
+
+/// Runs the stand-alone (1-D compactor) model at constant frequency from static equilibrium.
+pub fn simulate_standalone(params: &Params, f_v: f64, opts: SimOptions) -> Result<Summary, String> {
+    simulate(params, Mode::StandAlone, f_v, opts)
+}
+
+pub fn simulate(params: &Params, mode: Mode, f_v: f64, opts: SimOptions) -> Result<Summary, String> {
+    if opts.window < WINDOW || opts.window % 2 != 0 {
+        return Err(format!("window = {} cycles must be even and >= {WINDOW}", opts.window));
+    }
+    let mut e = Engine::new(*params, mode, f_v, 0.0)?;
+    let period = 1.0 / f_v;
+    // Sample the last window on an exact grid of 32 points per cycle for the spectra.
+    let n_total = (opts.duration * f_v).ceil() as u64;
+    if n_total < opts.window as u64 + 8 {
+        return Err(format!("duration = {} s is too short for a {}-cycle window", opts.duration, opts.window));
+    }
+    let spc = opts.steps_per_cycle.max(4);
+    let mut force = Vec::new();
+    let mut depth = Vec::new();
+    let mut trace = Trace::default();
+    let h = period / spc as f64;
+    let steps = n_total as usize * spc;
+    let first_window = (n_total as usize - opts.window) * spc;
+    for i in 0..steps {
+        e.advance(h)?;
+        if i + 1 > first_window {
+            force.push(e.x[crate::engine::F]);
+            depth.push(e.depth());
+        }
+        if opts.record {
+            trace.t.push(e.t);
+            trace.depth.push(e.depth());
+            trace.force.push(e.x[crate::engine::F]);
+            trace.phase.push(e.phase as i32);
+        }
+    }
+    let f_cent = params.f_cent(f_v);
+    let w = &e.cycles[e.cycles.len() - opts.window..];
+    let regime = classify(&e.cycles, f_cent, period);
+    let n = w.len() as f64;
+    let fold = |f: fn(&crate::engine::Cycle) -> f64, init: f64, op: fn(f64, f64) -> f64| w.iter().map(f).fold(init, op);
+    Ok(Summary {
+        regime,
+        f_cent,
+        delta_stat: params.delta_stat(),
+        peak_force: fold(|c| c.peak_force, f64::NEG_INFINITY, f64::max),
+        peak_force_min: fold(|c| c.peak_force, f64::INFINITY, f64::min),
+        max_depth: fold(|c| c.max_depth, f64::NEG_INFINITY, f64::max),
+        plastic_per_cycle: w.iter().map(|c| c.dp).sum::<f64>() / n,
+        plastic_min: fold(|c| c.dp, f64::INFINITY, f64::min),
+        plastic_max: fold(|c| c.dp, f64::NEG_INFINITY, f64::max),
+        residual_min: w.iter().filter_map(|c| c.residual).fold(f64::NAN, f64::min),
+        residual_max: w.iter().filter_map(|c| c.residual).fold(f64::NAN, f64::max),
+        contact_fraction: w.iter().map(|c| c.contact_time).sum::<f64>() / (n * period),
+        liftoffs_per_cycle: w.iter().map(|c| c.liftoffs as f64).sum::<f64>() / n,
+        subharmonic_force: subharmonic(&force, spc),
+        subharmonic_depth: subharmonic(&depth, spc),
+        trace: opts.record.then_some(trace),
+    })
+}
+
+/// |X(f_v/2)| / |X(f_v)| of a signal sampled `spc` times per cycle over an even number of cycles
+/// (both are exact DFT bins, so there is no leakage).
+pub fn subharmonic(x: &[f64], spc: usize) -> f64 {
+    let n = x.len();
+    // Remove the linear trend (plastic sinkage), which would otherwise leak into every bin.
+    let nf = n as f64;
+    let tm = (nf - 1.0) / 2.0;
+    let xm = x.iter().sum::<f64>() / nf;
+    let sxy: f64 = x.iter().enumerate().map(|(i, v)| (i as f64 - tm) * (v - xm)).sum();
+    let sxx: f64 = (0..n).map(|i| (i as f64 - tm).powi(2)).sum();
+    let slope = sxy / sxx;
+    let x: Vec<f64> = x.iter().enumerate().map(|(i, v)| v - xm - slope * (i as f64 - tm)).collect();
+    let cycles = n / spc;
+    let bin = |k: usize| -> f64 {
+        let (mut re, mut im) = (0.0, 0.0);
+        for (i, v) in x.iter().enumerate() {
+            let a = 2.0 * std::f64::consts::PI * (k * i) as f64 / n as f64;
+            re += v * a.cos();
+            im -= v * a.sin();
+        }
+        (re * re + im * im).sqrt()
+    };
+    bin(cycles / 2) / bin(cycles)
+}
