@@ -209,16 +209,26 @@ impl Seat {
             return;
         }
         let rel_v = self.y[1] - base[1];
-        self.friction = if rel_v != 0.0 { Friction::Slip(rel_v.signum() as i8) } else { Friction::Stick };
-        self.switch(base);
+        if rel_v != 0.0 {
+            self.friction = Friction::Slip(rel_v.signum() as i8);
+        } else {
+            self.friction = Friction::Stick;
+            self.switch(base);
+        }
     }
 
     /// Advances by `h` under the base motion; event-located, error-controlled.
     pub fn advance(&mut self, h: f64, base: &impl BaseMotion) -> Result<StepStats, String> {
         let mut stats = StepStats::default();
         let mut tau = 0.0;
-        if self.friction == Friction::Slip(0) && self.p.f_s > 0.0 && !self.cushion_only() {
-            self.settle_friction(base.at(0.0));
+        let start = base.at(0.0);
+        if self.cushion_only() || self.friction == Friction::Stick {
+            // Carried by the floor: take on the velocity the floor has now (it may have changed
+            // at the communication point), then see whether the suspension still sticks.
+            self.y[1] = start[1];
+            self.switch(start);
+        } else if self.friction == Friction::Slip(0) && self.p.f_s > 0.0 {
+            self.settle_friction(start);
         }
         while tau < h {
             stats.steps += 1;

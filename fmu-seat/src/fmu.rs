@@ -31,6 +31,13 @@ impl Default for SeatFmu {
 }
 
 impl SeatFmu {
+    /// Sets both floor inputs, as a master does through floor.z and floor.v.
+    pub fn set_floor(&mut self, z: f64, v: f64) {
+        self.floor_z = z;
+        self.base_z = z;
+        self.floor_v = v;
+    }
+
     fn base(&self) -> [f64; 3] {
         [self.base_z, self.floor_v, 0.0]
     }
