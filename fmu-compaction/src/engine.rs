@@ -70,6 +70,8 @@ pub struct Cycle {
     pub liftoffs: u32,
     /// Number of landings (H -> L).
     pub landings: u32,
+    /// Number of phase switches in the cycle (2 in continuous contact, 3 with one lift-off).
+    pub switches: u32,
     /// Time in contact, s.
     pub contact_time: f64,
     /// Plastic deformation added in this cycle, m.
@@ -86,7 +88,7 @@ pub struct Cycle {
 
 impl Cycle {
     fn new() -> Self {
-        Cycle { t_end: 0.0, peak_force: 0.0, liftoffs: 0, landings: 0, contact_time: 0.0, dp: 0.0, max_depth: f64::NEG_INFINITY, residual: None }
+        Cycle { t_end: 0.0, peak_force: 0.0, liftoffs: 0, landings: 0, switches: 0, contact_time: 0.0, dp: 0.0, max_depth: f64::NEG_INFINITY, residual: None }
     }
 }
 
@@ -468,6 +470,7 @@ impl Engine {
         }
         self.phase = to;
         self.n_switches += 1;
+        self.current.switches += 1;
     }
 
     fn close_cycle(&mut self) {

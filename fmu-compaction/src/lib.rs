@@ -5,6 +5,7 @@ pub mod engine;
 pub mod params;
 pub mod regime;
 pub mod sim;
+pub mod sweep;
 
 pub use engine::{Cycle, Engine, Mode, Phase};
 pub use params::{Data, Machine, Numerics, ParamError, Params, Soil, SoilTable, baseline};
