@@ -1,0 +1,158 @@
+//! A seeded random road profile by harmonic superposition (random phase, deterministic
+//! amplitude):
+//!
+//! z(x) = sum_k a_k cos(2 pi n_k x + phi_k),  n_k = k / L,  a_k = sqrt(2 S(n_k) / L),
+//!
+//! for every k with n_min <= n_k <= n_max, L the period. The phases phi_k are uniform on
+//! [0, 2 pi), drawn from ChaCha8 seeded with `seed`, one per k in increasing order from k = 1
+//! (so a narrower band keeps the phases of the harmonics it retains). The periodogram of one
+//! period equals S(n_k) at every harmonic and the variance is sum a_k^2 / 2, the Riemann sum
+//! of the integral of S.
+//!
+//! The sum is evaluated once on a uniform grid of at least 8 points per shortest wavelength
+//! by an inverse FFT (exact at the grid points) for z and dz/dx; between grid points a cubic
+//! Hermite interpolant of those values gives z and its derivative, so the slope is exactly the
+//! derivative of the returned z (tested against the direct sum).
+
+use crate::spectrum::Spectrum;
+use crate::{ParamError, check_range, param_error};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rustfft::{FftPlanner, num_complex::Complex};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Grid points per shortest wavelength (1 / n_max): Hermite error ~ (pi/8)^4 / 384 < 1e-4.
+const POINTS_PER_WAVELENGTH: f64 = 8.0;
+/// Largest grid (2^22 points: 64 MiB for z and slope).
+const MAX_GRID: usize = 1 << 22;
+
+/// The harmonics of a realisation: spatial band and period.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Band {
+    /// cycle/m
+    pub n_min: f64,
+    /// cycle/m
+    pub n_max: f64,
+    /// m, the profile's period (harmonic spacing 1 / length)
+    pub length: f64,
+}
+
+impl Band {
+    /// The defaults of `data/terrain.toml` [realisation].
+    pub fn default_realisation() -> Band {
+        let r = crate::data::terrain_data().realisation;
+        Band { n_min: r.n_min, n_max: r.n_max, length: r.length }
+    }
+
+    pub fn check(&self) -> Result<(), ParamError> {
+        check_range("length", self.length, 1.0, 1e6, true)?;
+        check_range("n_max", self.n_max, 0.0, 1e3, false)?;
+        check_range("n_min", self.n_min, 0.0, self.n_max, false)?;
+        if self.k_max() < self.k_min() {
+            return Err(param_error("n_min", self.n_min, format!("a band [n_min, n_max] holding at least one harmonic k / length = k / {} cycle/m", self.length)));
+        }
+        if self.grid_points() > MAX_GRID {
+            return Err(param_error(
+                "n_max",
+                self.n_max,
+                format!("n_max * length <= {} (grid limit 2^22 points at {POINTS_PER_WAVELENGTH} per wavelength); length = {} m", MAX_GRID as f64 / POINTS_PER_WAVELENGTH, self.length),
+            ));
+        }
+        Ok(())
+    }
+
+    pub fn k_min(&self) -> usize {
+        ((self.n_min * self.length).ceil() as usize).max(1)
+    }
+
+    pub fn k_max(&self) -> usize {
+        (self.n_max * self.length).floor() as usize
+    }
+
+    fn grid_points(&self) -> usize {
+        ((self.n_max * self.length * POINTS_PER_WAVELENGTH).ceil() as usize).max(16).next_power_of_two()
+    }
+}
+
+/// One realisation, evaluated anywhere on the (periodic) x axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RandomProfile {
+    pub spectrum: Spectrum,
+    pub band: Band,
+    pub seed: u64,
+    dx: f64,
+    z: Vec<f64>,
+    slope: Vec<f64>,
+}
+
+impl RandomProfile {
+    pub fn new(spectrum: Spectrum, band: Band, seed: u64) -> Result<RandomProfile, ParamError> {
+        band.check()?;
+        let n = band.grid_points();
+        let dx = band.length / n as f64;
+        let mut spec_z = vec![Complex::new(0.0, 0.0); n];
+        let mut spec_s = vec![Complex::new(0.0, 0.0); n];
+        for (k, phi) in Self::phases(seed, band.k_max()).into_iter().enumerate().map(|(i, p)| (i + 1, p)) {
+            if k < band.k_min() {
+                continue;
+            }
+            let nk = k as f64 / band.length;
+            let a = (2.0 * spectrum.density(nk) / band.length).sqrt();
+            // z = Re sum A_k e^{i 2 pi k j / N}, A_k = a_k e^{i phi_k}; dz/dx multiplies by i 2 pi n_k.
+            let ak = Complex::from_polar(a, phi);
+            spec_z[k] = ak;
+            spec_s[k] = ak * Complex::new(0.0, 2.0 * PI * nk);
+        }
+        let ifft = FftPlanner::<f64>::new().plan_fft_inverse(n);
+        ifft.process(&mut spec_z);
+        ifft.process(&mut spec_s);
+        Ok(RandomProfile { spectrum, band, seed, dx, z: spec_z.iter().map(|c| c.re).collect(), slope: spec_s.iter().map(|c| c.re).collect() })
+    }
+
+    /// The phases phi_1..phi_kmax of the seed.
+    pub fn phases(seed: u64, k_max: usize) -> Vec<f64> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        (0..k_max).map(|_| 2.0 * PI * rng.random::<f64>()).collect()
+    }
+
+    /// The harmonics (n_k, a_k, phi_k) of this realisation: the direct-sum definition.
+    pub fn harmonics(&self) -> Vec<(f64, f64, f64)> {
+        let (kmin, kmax) = (self.band.k_min(), self.band.k_max());
+        Self::phases(self.seed, kmax)
+            .into_iter()
+            .enumerate()
+            .map(|(i, p)| (i + 1, p))
+            .filter(|(k, _)| *k >= kmin)
+            .map(|(k, p)| {
+                let nk = k as f64 / self.band.length;
+                (nk, (2.0 * self.spectrum.density(nk) / self.band.length).sqrt(), p)
+            })
+            .collect()
+    }
+
+    /// Grid spacing of the evaluation table, m.
+    pub fn dx(&self) -> f64 {
+        self.dx
+    }
+
+    /// The exact values on the grid x_j = j dx (one period).
+    pub fn grid(&self) -> &[f64] {
+        &self.z
+    }
+
+    /// Elevation z (m) and slope dz/dx at x (m); periodic with `band.length`.
+    pub fn at(&self, x: f64) -> (f64, f64) {
+        let n = self.z.len();
+        let u = x.rem_euclid(self.band.length) / self.dx;
+        let j = (u.floor() as usize).min(n - 1);
+        let t = u - j as f64;
+        let j1 = (j + 1) % n;
+        let (z0, z1) = (self.z[j], self.z[j1]);
+        let (m0, m1) = (self.slope[j] * self.dx, self.slope[j1] * self.dx);
+        let (t2, t3) = (t * t, t * t * t);
+        let z = (2.0 * t3 - 3.0 * t2 + 1.0) * z0 + (t3 - 2.0 * t2 + t) * m0 + (-2.0 * t3 + 3.0 * t2) * z1 + (t3 - t2) * m1;
+        let dz = ((6.0 * t2 - 6.0 * t) * z0 + (3.0 * t2 - 4.0 * t + 1.0) * m0 + (-6.0 * t2 + 6.0 * t) * z1 + (3.0 * t2 - 2.0 * t) * m1) / self.dx;
+        (z, dz)
+    }
+}

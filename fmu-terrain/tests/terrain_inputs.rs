@@ -1,0 +1,81 @@
+//! Wheelbase delay, rates and the plank obstacle.
+
+use fmu_terrain::{Band, Plank, RandomProfile, Spectrum, Surface, Terrain};
+use std::sync::Arc;
+
+fn random_terrain(v: f64, wheelbase: f64) -> Terrain {
+    let p = RandomProfile::new(Spectrum::iso8608(2).unwrap(), Band { n_min: 0.05, n_max: 20.0, length: 256.0 }, 8).unwrap();
+    Terrain::new(Surface::Random(Arc::new(p)), v, wheelbase, 3.0).unwrap()
+}
+
+/// Eq 4.8: the rear input is the front input delayed by tau = L / v.
+#[test]
+fn rear_is_front_delayed_by_wheelbase_over_speed() {
+    let t = random_terrain(10.0 / 3.6, 2.9);
+    assert!((t.delay() - 2.9 / (10.0 / 3.6)).abs() < 1e-15);
+    assert!((t.delay() - 1.044).abs() < 1e-3);
+    let scale = t.sample(100.0, 2000).iter().map(|i| i.front_z.abs()).fold(0.0, f64::max);
+    for k in 0..500 {
+        let time = 2.0 + k as f64 * 0.0173;
+        let now = t.inputs(time);
+        let earlier = t.inputs(time - t.delay());
+        assert!((now.rear_z - earlier.front_z).abs() < 1e-9 * scale);
+        assert!((now.rear_v - earlier.front_v).abs() < 1e-9 * scale * 100.0);
+    }
+}
+
+/// The rate is the time derivative of the elevation (central difference, h = 1e-5 s).
+#[test]
+fn rates_are_time_derivatives() {
+    let t = random_terrain(4.0, 2.9);
+    let h = 1e-5;
+    let vmax = t.sample(1000.0, 5000).iter().map(|i| i.front_v.abs()).fold(0.0, f64::max);
+    for k in 0..400 {
+        let time = 0.5 + k as f64 * 0.0119;
+        let d = (t.inputs(time + h).front_z - t.inputs(time - h).front_z) / (2.0 * h);
+        assert!((t.inputs(time).front_v - d).abs() < 1e-4 * vmax, "at {time}");
+        let dr = (t.inputs(time + h).rear_z - t.inputs(time - h).rear_z) / (2.0 * h);
+        assert!((t.inputs(time).rear_v - dr).abs() < 1e-4 * vmax);
+    }
+}
+
+/// The thesis's plank (5 cm x 10 cm): full height on top, area h l, half height exactly at the
+/// plank edges, so the drum spends l / v above half height: 60 ms at 6 km/h, 36 ms at 10 km/h.
+#[test]
+fn plank_geometry_and_crossing_times() {
+    let p = Plank::thesis();
+    assert_eq!((p.height, p.length), (0.05, 0.10));
+    assert_eq!(p.at(p.position + 0.05).0, 0.05);
+    assert_eq!(p.at(p.position - 0.02).0, 0.0);
+    assert_eq!(p.at(p.position + 0.12).0, 0.0);
+    assert!((p.at(p.position).0 - 0.025).abs() < 1e-15 && (p.at(p.position + 0.1).0 - 0.025).abs() < 1e-15);
+    let dx = 1e-6;
+    let area: f64 = (0..200_000).map(|i| p.at(p.position - 0.05 + (i as f64 + 0.5) * dx).0 * dx).sum();
+    assert!((area - 0.005).abs() < 1e-9, "area {area}");
+    // Steepest slope of a raised-cosine ramp: h pi / (2 e).
+    let smax = (0..20_000).map(|i| p.at(p.position - 0.01 + i as f64 * 1e-6).1).fold(0.0, f64::max);
+    assert!((smax / (0.05 * std::f64::consts::PI / (2.0 * p.edge)) - 1.0).abs() < 1e-6);
+    for (kmh, ms) in [(6.0, 60.0), (10.0, 36.0)] {
+        let v = kmh / 3.6;
+        let t = Terrain::new(Surface::Plank(p), v, 2.9, 0.0).unwrap();
+        let fs = 1e5;
+        let samples = t.sample(fs, (8.0 * fs) as usize);
+        let above = samples.iter().filter(|i| i.front_z > 0.025).count() as f64 / fs;
+        assert!((above * 1000.0 - ms).abs() < 0.02, "{kmh} km/h: {} ms above half height", above * 1000.0);
+        // Front reaches the half-height point at position / v, the rear tau = L / v later.
+        let first = |f: &dyn Fn(&fmu_terrain::TerrainInputs) -> f64| samples.iter().position(|i| f(i) > 0.025).unwrap() as f64 / fs;
+        assert!((first(&|i| i.front_z) - p.position / v).abs() < 2.0 / fs);
+        assert!((first(&|i| i.rear_z) - (p.position + 2.9) / v).abs() < 2.0 / fs);
+    }
+}
+
+#[test]
+fn bad_parameters_are_named() {
+    let e = Terrain::new(Surface::Flat, 0.0, 2.9, 0.0).unwrap_err();
+    assert_eq!(e.name, "speed");
+    assert!(e.to_string().contains("(0, 100]"));
+    assert_eq!(Terrain::new(Surface::Flat, 1.0, -1.0, 0.0).unwrap_err().name, "wheelbase");
+    assert_eq!(Plank::new(0.0, 0.05, 0.1, 0.2).unwrap_err().name, "plank_edge");
+    assert_eq!(Plank::new(0.0, 0.05, 0.1, 0.0).unwrap_err().name, "plank_edge");
+    assert_eq!(Plank::new(0.0, f64::NAN, 0.1, 0.02).unwrap_err().name, "plank_height");
+}
