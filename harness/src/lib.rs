@@ -10,3 +10,8 @@ pub mod fmu;
 
 pub use error::{Error, Result};
 pub mod inspect;
+pub mod master;
+pub mod record;
+pub mod source;
+pub mod system;
+pub mod run;

@@ -1,0 +1,527 @@
+//! Fixed-step master algorithms (Jacobi, Gauss-Seidel) over FMI 2.0 co-simulation instances,
+//! with optional first-order input extrapolation and a stability guard.
+//!
+//! Every value the master moves lives in one flat array of "slots"; the stepping loop only
+//! copies between slots and FMU buffers that were sized before it started (no allocation, no
+//! name look-up per step).
+//!
+//! Timing: FMU outputs are read after each doStep. Jacobi sets every input from the outputs at
+//! t_k. Gauss-Seidel steps the FMUs in order, so an input from an FMU earlier in the order
+//! carries its value at t_{k+1}, one from later in the order its value at t_k. Signal sources
+//! are evaluated at t_k. With extrapolation on, an FMU that declares canInterpolateInputs also
+//! receives the first derivative: the source's exact one for signals; for FMU outputs the
+//! difference quotient of the last two values, so that an upstream input is interpolated over
+//! [t_k, t_{k+1}] and a not-yet-stepped one is extrapolated from t_k.
+
+use crate::error::{Error, Result};
+use crate::fmu::{Fmu, Instance, ModelDescription, StepOutcome, VarType};
+use crate::record::Recording;
+use crate::system::{Algorithm, Endpoint, Resolved, System, Value};
+
+/// The guard's window: mean squares are compared over consecutive windows of this many steps.
+const GUARD_WINDOW: usize = 10;
+/// A window whose mean square exceeds the previous one by this factor counts as growth...
+const GUARD_RATIO: f64 = 2.0;
+/// ...and this many growing windows in a row is divergence (amplitude x16 in 80 steps): a
+/// physical response that starts from rest grows like t, not geometrically.
+const GUARD_COUNT: u32 = 8;
+
+/// Reads from one instance into slots, by type.
+#[derive(Default)]
+struct ReadPlan {
+    real_vrs: Vec<u32>,
+    real_slots: Vec<usize>,
+    real_buf: Vec<f64>,
+    int_vrs: Vec<u32>,
+    int_slots: Vec<usize>,
+    bool_vrs: Vec<u32>,
+    bool_slots: Vec<usize>,
+    int_buf: Vec<i32>,
+    bool_buf: Vec<i32>,
+}
+
+/// Writes from slots into one instance's inputs, by type.
+#[derive(Default)]
+struct WritePlan {
+    real_vrs: Vec<u32>,
+    real_src: Vec<usize>,
+    real_gain: Vec<f64>,
+    /// Whether the source has already stepped in this macro step when this instance is set
+    /// (Gauss-Seidel, upstream in the order): then its slot holds t_{k+1}.
+    real_ahead: Vec<bool>,
+    real_buf: Vec<f64>,
+    int_vrs: Vec<u32>,
+    int_src: Vec<usize>,
+    bool_vrs: Vec<u32>,
+    bool_src: Vec<usize>,
+    int_buf: Vec<i32>,
+    bool_buf: Vec<i32>,
+    /// Input derivatives are passed (canInterpolateInputs and extrapolation on).
+    derivatives: bool,
+    orders: Vec<i32>,
+    der_buf: Vec<f64>,
+}
+
+pub struct Master {
+    names: Vec<String>,
+    instances: Vec<Instance>,
+    descriptions: Vec<ModelDescription>,
+    signals: Vec<crate::source::SignalSpec>,
+    /// Slot for each (signal, port) that is used, else usize::MAX.
+    signal_slots: Vec<Vec<usize>>,
+    values: Vec<f64>,
+    previous: Vec<f64>,
+    /// Exact derivatives of signal slots; NaN marks FMU slots (difference quotients instead).
+    signal_der: Vec<f64>,
+    reads: Vec<ReadPlan>,
+    writes: Vec<WritePlan>,
+    order: Vec<usize>,
+    algorithm: Algorithm,
+    start: f64,
+    step: f64,
+    steps: usize,
+    stop: f64,
+    tolerance: Option<f64>,
+    parameters: Vec<Vec<(usize, Value)>>,
+    /// (column, slot)
+    recorded: Vec<(String, usize, Option<String>)>,
+    record_every: usize,
+    /// Guarded Real slots that feed connections, with the label of a connection each feeds.
+    guarded: Vec<(usize, String)>,
+    guard_sum: Vec<f64>,
+    guard_prev: Vec<f64>,
+    guard_count: Vec<u32>,
+    pub warnings: Vec<String>,
+    verbose: Vec<bool>,
+}
+
+/// How far a run got, for a useful error.
+pub struct RunOptions {
+    pub progress: bool,
+}
+
+impl Master {
+    /// Loads every FMU of the system, resolves and checks all names, instantiates.
+    pub fn new(system: &System) -> Result<Master> {
+        let mut fmus = Vec::new();
+        for spec in system.instances.values() {
+            fmus.push(Fmu::load(&spec.fmu)?);
+        }
+        let descriptions: Vec<ModelDescription> = fmus.iter().map(|f| f.description.clone()).collect();
+        let signals: Vec<crate::source::SignalSpec> = system.signals.values().cloned().collect();
+        for (name, s) in system.signals.iter() {
+            s.check(name).map_err(|p| Error::System { file: system.file.clone(), problem: p })?;
+        }
+        let ports: Vec<_> = signals.iter().map(|s| s.ports()).collect();
+        let refs: Vec<&ModelDescription> = descriptions.iter().collect();
+        let resolved = system.resolve(&refs, &ports)?;
+        let mut warnings = resolved.warnings.clone();
+        for (name, md) in resolved.instance_names.iter().zip(&descriptions) {
+            for w in &md.warnings {
+                warnings.push(format!("{name}: {w}"));
+            }
+        }
+        let verbose: Vec<bool> = system.instances.values().map(|s| s.verbose).collect();
+        let mut instances = Vec::new();
+        for ((name, fmu), v) in resolved.instance_names.iter().zip(&fmus).zip(&verbose) {
+            instances.push(fmu.instantiate(name, *v)?);
+        }
+        let e = &system.experiment;
+        Self::build(resolved, instances, descriptions, signals, e.algorithm, e.start, e.step, system.steps(), e.tolerance, e.extrapolate_inputs, system.output.every.unwrap_or(1), warnings, verbose)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn build(
+        r: Resolved,
+        instances: Vec<Instance>,
+        descriptions: Vec<ModelDescription>,
+        signals: Vec<crate::source::SignalSpec>,
+        algorithm: Algorithm,
+        start: f64,
+        step: f64,
+        steps: usize,
+        tolerance: Option<f64>,
+        extrapolate: bool,
+        record_every: usize,
+        warnings: Vec<String>,
+        verbose: Vec<bool>,
+    ) -> Result<Master> {
+        let n = instances.len();
+        let mut slots_of: std::collections::HashMap<Endpoint, usize> = Default::default();
+        let mut reads: Vec<ReadPlan> = (0..n).map(|_| ReadPlan::default()).collect();
+        let mut signal_slots: Vec<Vec<usize>> = signals.iter().map(|s| vec![usize::MAX; s.ports().len()]).collect();
+        let mut count = 0usize;
+        let mut slot = |e: Endpoint, reads: &mut Vec<ReadPlan>, signal_slots: &mut Vec<Vec<usize>>| -> usize {
+            if let Some(&s) = slots_of.get(&e) {
+                return s;
+            }
+            let s = count;
+            count += 1;
+            slots_of.insert(e, s);
+            match e {
+                Endpoint::Fmu { instance, variable } => {
+                    let v = &descriptions[instance].variables[variable];
+                    let p = &mut reads[instance];
+                    match v.ty {
+                        VarType::Real => {
+                            p.real_vrs.push(v.value_reference);
+                            p.real_slots.push(s);
+                        }
+                        VarType::Integer | VarType::Enumeration => {
+                            p.int_vrs.push(v.value_reference);
+                            p.int_slots.push(s);
+                        }
+                        VarType::Boolean => {
+                            p.bool_vrs.push(v.value_reference);
+                            p.bool_slots.push(s);
+                        }
+                        VarType::String => unreachable!("String endpoints are refused by System::resolve"),
+                    }
+                }
+                Endpoint::Signal { source, port } => signal_slots[source][port] = s,
+            }
+            s
+        };
+        let position: Vec<usize> = (0..n).map(|i| r.order.iter().position(|&o| o == i).expect("order lists every instance")).collect();
+        let mut writes: Vec<WritePlan> = (0..n).map(|_| WritePlan::default()).collect();
+        let mut guarded = Vec::new();
+        for c in &r.connections {
+            let s = slot(c.from, &mut reads, &mut signal_slots);
+            let vr = descriptions[c.to_instance].variables[c.to_variable].value_reference;
+            let w = &mut writes[c.to_instance];
+            match c.ty {
+                VarType::Real => {
+                    w.real_vrs.push(vr);
+                    w.real_src.push(s);
+                    w.real_gain.push(c.gain);
+                    let ahead = match c.from {
+                        Endpoint::Fmu { instance, .. } => algorithm == Algorithm::GaussSeidel && position[instance] < position[c.to_instance],
+                        Endpoint::Signal { .. } => false,
+                    };
+                    w.real_ahead.push(ahead);
+                    if !guarded.iter().any(|(g, _)| *g == s) {
+                        guarded.push((s, c.label.clone()));
+                    }
+                }
+                VarType::Integer | VarType::Enumeration => {
+                    w.int_vrs.push(vr);
+                    w.int_src.push(s);
+                }
+                VarType::Boolean => {
+                    w.bool_vrs.push(vr);
+                    w.bool_src.push(s);
+                }
+                VarType::String => unreachable!("String connections are refused by System::resolve"),
+            }
+        }
+        let mut recorded = Vec::new();
+        for (name, e) in &r.recorded {
+            let s = slot(*e, &mut reads, &mut signal_slots);
+            let unit = match *e {
+                Endpoint::Fmu { instance, variable } => descriptions[instance].variables[variable].unit.clone(),
+                Endpoint::Signal { source, port } => signals[source].ports()[port].1.clone(),
+            };
+            recorded.push((name.clone(), s, unit));
+        }
+        for (i, w) in writes.iter_mut().enumerate() {
+            w.real_buf = vec![0.0; w.real_vrs.len()];
+            w.int_buf = vec![0; w.int_vrs.len()];
+            w.bool_buf = vec![0; w.bool_vrs.len()];
+            w.derivatives = extrapolate && descriptions[i].co_simulation.can_interpolate_inputs && !w.real_vrs.is_empty();
+            w.orders = vec![1; w.real_vrs.len()];
+            w.der_buf = vec![0.0; w.real_vrs.len()];
+        }
+        for p in reads.iter_mut() {
+            p.real_buf = vec![0.0; p.real_vrs.len()];
+            p.int_buf = vec![0; p.int_vrs.len()];
+            p.bool_buf = vec![0; p.bool_vrs.len()];
+        }
+        let ng = guarded.len();
+        Ok(Master {
+            names: r.instance_names,
+            instances,
+            descriptions,
+            signals,
+            signal_slots,
+            values: vec![0.0; count],
+            previous: vec![0.0; count],
+            signal_der: vec![0.0; count],
+            reads,
+            writes,
+            order: r.order,
+            algorithm,
+            start,
+            step,
+            steps,
+            stop: start + steps as f64 * step,
+            tolerance,
+            parameters: r.parameters,
+            recorded,
+            record_every,
+            guarded,
+            guard_sum: vec![0.0; ng],
+            guard_prev: vec![0.0; ng],
+            guard_count: vec![0; ng],
+            warnings,
+            verbose,
+        })
+    }
+
+    pub fn instance_names(&self) -> &[String] {
+        &self.names
+    }
+
+    fn read(&mut self, i: usize) -> Result<()> {
+        let p = &mut self.reads[i];
+        let inst = &mut self.instances[i];
+        if !p.real_vrs.is_empty() {
+            inst.get_real(&p.real_vrs, &mut p.real_buf)?;
+            for (k, &s) in p.real_slots.iter().enumerate() {
+                self.previous[s] = self.values[s];
+                self.values[s] = p.real_buf[k];
+            }
+        }
+        if !p.int_vrs.is_empty() {
+            inst.get_integer(&p.int_vrs, &mut p.int_buf)?;
+            for (k, &s) in p.int_slots.iter().enumerate() {
+                self.previous[s] = self.values[s];
+                self.values[s] = p.int_buf[k] as f64;
+            }
+        }
+        if !p.bool_vrs.is_empty() {
+            inst.get_boolean(&p.bool_vrs, &mut p.bool_buf)?;
+            for (k, &s) in p.bool_slots.iter().enumerate() {
+                self.previous[s] = self.values[s];
+                self.values[s] = p.bool_buf[k] as f64;
+            }
+        }
+        Ok(())
+    }
+
+    fn write(&mut self, i: usize) -> Result<()> {
+        let w = &mut self.writes[i];
+        let inst = &mut self.instances[i];
+        if !w.real_vrs.is_empty() {
+            for k in 0..w.real_vrs.len() {
+                let s = w.real_src[k];
+                let g = w.real_gain[k];
+                if w.derivatives {
+                    let (value, der) = if !self.signal_der[s].is_nan() {
+                        (self.values[s], self.signal_der[s])
+                    } else {
+                        let d = (self.values[s] - self.previous[s]) / self.step;
+                        // Upstream (already at t_{k+1}): interpolate from t_k; else extrapolate.
+                        (if w.real_ahead[k] { self.previous[s] } else { self.values[s] }, d)
+                    };
+                    w.real_buf[k] = g * value;
+                    w.der_buf[k] = g * der;
+                } else {
+                    w.real_buf[k] = g * self.values[s];
+                }
+            }
+            inst.set_real(&w.real_vrs, &w.real_buf)?;
+            if w.derivatives {
+                inst.set_real_input_derivatives(&w.real_vrs, &w.orders, &w.der_buf)?;
+            }
+        }
+        if !w.int_vrs.is_empty() {
+            for (k, &s) in w.int_src.iter().enumerate() {
+                w.int_buf[k] = self.values[s] as i32;
+            }
+            inst.set_integer(&w.int_vrs, &w.int_buf)?;
+        }
+        if !w.bool_vrs.is_empty() {
+            for (k, &s) in w.bool_src.iter().enumerate() {
+                w.bool_buf[k] = (self.values[s] != 0.0) as i32;
+            }
+            inst.set_boolean(&w.bool_vrs, &w.bool_buf)?;
+        }
+        Ok(())
+    }
+
+    fn evaluate_signals(&mut self, t: f64) {
+        for (j, sig) in self.signals.iter().enumerate() {
+            let e = sig.evaluate(t);
+            for (p, &s) in self.signal_slots[j].iter().enumerate() {
+                if s != usize::MAX {
+                    self.previous[s] = self.values[s];
+                    self.values[s] = e[p];
+                    self.signal_der[s] = e[p + 1];
+                }
+            }
+        }
+    }
+
+    fn set_parameters(&mut self) -> Result<()> {
+        for i in 0..self.instances.len() {
+            let params = std::mem::take(&mut self.parameters[i]);
+            for (v, value) in &params {
+                let vr = [self.descriptions[i].variables[*v].value_reference];
+                let inst = &mut self.instances[i];
+                match value {
+                    Value::Real(x) => inst.set_real(&vr, &[*x])?,
+                    Value::Integer(x) => inst.set_integer(&vr, &[*x])?,
+                    Value::Boolean(b) => inst.set_boolean(&vr, &[*b as i32])?,
+                    Value::String(s) => inst.set_string(&vr, &[s.as_str()])?,
+                }
+            }
+            self.parameters[i] = params;
+        }
+        Ok(())
+    }
+
+    /// Initialisation per FMI 2.0: setup, parameters, initialisation mode with the connection
+    /// values propagated (once per instance, so values pass along any chain), exit.
+    fn initialize(&mut self) -> Result<()> {
+        let stop = Some(self.stop);
+        for (i, inst) in self.instances.iter_mut().enumerate() {
+            if self.verbose[i] {
+                inst.set_debug_logging(true, &[])?;
+            }
+            inst.setup_experiment(self.tolerance, self.start, stop)?;
+        }
+        self.set_parameters()?;
+        for inst in self.instances.iter_mut() {
+            inst.enter_initialization_mode()?;
+        }
+        self.signal_der.iter_mut().for_each(|d| *d = f64::NAN);
+        self.evaluate_signals(self.start);
+        for _ in 0..self.instances.len().max(1) {
+            for k in 0..self.order.len() {
+                let i = self.order[k];
+                self.write(i)?;
+                self.read(i)?;
+            }
+        }
+        for inst in self.instances.iter_mut() {
+            inst.exit_initialization_mode()?;
+        }
+        for i in 0..self.instances.len() {
+            self.read(i)?;
+        }
+        // No history before the start: derivatives start at zero.
+        self.previous.copy_from_slice(&self.values);
+        Ok(())
+    }
+
+    fn step_instance(&mut self, i: usize, t: f64) -> Result<()> {
+        match self.instances[i].do_step(t, self.step)? {
+            StepOutcome::Completed => Ok(()),
+            StepOutcome::Discarded => {
+                let log = self.instances[i].recent_log();
+                Err(Error::Simulation(format!(
+                    "instance '{}' discarded the step from t = {t} s (fmi2Discard){}; try a smaller communication step than {} s",
+                    self.names[i],
+                    if log.is_empty() { String::new() } else { format!(": {}", log.join("; ")) },
+                    self.step
+                )))
+            }
+        }
+    }
+
+    /// Non-finite values and geometric growth on any connection stop the run.
+    fn guard(&mut self, k: usize, t: f64) -> Result<()> {
+        for (g, (s, label)) in self.guarded.iter().enumerate() {
+            let v = self.values[*s];
+            if !v.is_finite() {
+                return Err(Error::Simulation(format!(
+                    "the coupling diverged at t = {t} s: connection {label} carries {v}; try a smaller communication step (e.g. {:e} s instead of {:e} s) or another algorithm/order",
+                    self.step / 4.0,
+                    self.step
+                )));
+            }
+            self.guard_sum[g] += v * v;
+        }
+        if (k + 1) % GUARD_WINDOW == 0 {
+            for g in 0..self.guarded.len() {
+                let ms = self.guard_sum[g] / GUARD_WINDOW as f64;
+                let prev = self.guard_prev[g];
+                if prev > f64::MIN_POSITIVE && ms > GUARD_RATIO * prev {
+                    self.guard_count[g] += 1;
+                } else {
+                    self.guard_count[g] = 0;
+                }
+                if self.guard_count[g] >= GUARD_COUNT {
+                    let growth = (ms / prev).sqrt().powi(GUARD_COUNT as i32);
+                    return Err(Error::Simulation(format!(
+                        "the coupling diverges at t = {t} s: the rms of connection {} grew {growth:.0}-fold over the last {} steps; try a smaller communication step (e.g. {:e} s instead of {:e} s) or another algorithm/order",
+                        self.guarded[g].1,
+                        GUARD_WINDOW * GUARD_COUNT as usize,
+                        self.step / 4.0,
+                        self.step
+                    )));
+                }
+                self.guard_prev[g] = ms;
+                self.guard_sum[g] = 0.0;
+            }
+        }
+        Ok(())
+    }
+
+    fn record_row(&self, rec: &mut Recording, t: f64) {
+        rec.push_time(t);
+        for (_, s, _) in &self.recorded {
+            rec.push_value(self.values[*s]);
+        }
+    }
+
+    /// Runs from start to stop and returns the recorded values.
+    pub fn run(&mut self, options: &RunOptions) -> Result<Recording> {
+        self.initialize()?;
+        let rows = self.steps / self.record_every + 2;
+        let mut rec = Recording::with_capacity(self.recorded.iter().map(|(n, _, u)| (n.clone(), u.clone())).collect(), rows);
+        self.record_row(&mut rec, self.start);
+        let bar = if options.progress && self.steps >= 10_000 {
+            let b = indicatif::ProgressBar::new(self.steps as u64);
+            b.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps, {elapsed} elapsed, {eta} left").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+            Some(b)
+        } else {
+            None
+        };
+        for k in 0..self.steps {
+            // Times from the step count, not by accumulation, so that t_N = stop exactly.
+            let t = self.start + k as f64 * self.step;
+            let t_next = self.start + (k + 1) as f64 * self.step;
+            self.evaluate_signals(t);
+            match self.algorithm {
+                Algorithm::Jacobi => {
+                    for i in 0..self.instances.len() {
+                        self.write(i)?;
+                    }
+                    for i in 0..self.instances.len() {
+                        self.step_instance(i, t)?;
+                    }
+                    for i in 0..self.instances.len() {
+                        self.read(i)?;
+                    }
+                }
+                Algorithm::GaussSeidel => {
+                    for o in 0..self.order.len() {
+                        let i = self.order[o];
+                        self.write(i)?;
+                        self.step_instance(i, t)?;
+                        self.read(i)?;
+                    }
+                }
+            }
+            self.guard(k, t_next)?;
+            if (k + 1) % self.record_every == 0 || k + 1 == self.steps {
+                // Signals recorded at t_{k+1} too, like the FMU outputs.
+                self.evaluate_signals(t_next);
+                self.record_row(&mut rec, t_next);
+            }
+            if let Some(b) = &bar {
+                if k % 1000 == 0 {
+                    b.set_position(k as u64);
+                }
+            }
+        }
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+        for inst in self.instances.iter_mut() {
+            inst.terminate()?;
+        }
+        Ok(rec)
+    }
+}

@@ -1,0 +1,58 @@
+//! One run of a system file: master, recording, CSV and summary.
+
+use crate::error::Result;
+use crate::master::{Master, RunOptions};
+use crate::record::{Recording, Summary};
+use crate::system::{Algorithm, System};
+use std::path::{Path, PathBuf};
+
+pub struct Outcome {
+    pub recording: Recording,
+    pub summary: Summary,
+    pub csv: Option<PathBuf>,
+    pub summary_file: Option<PathBuf>,
+}
+
+/// Runs `system`; writes the CSV and summary where the system file (or `out_dir`) says.
+pub fn run(system: &System, out_dir: Option<&Path>, progress: bool, write: bool) -> Result<Outcome> {
+    let mut master = Master::new(system)?;
+    for w in &master.warnings {
+        eprintln!("warning: {w}");
+    }
+    let recording = master.run(&RunOptions { progress })?;
+    let stem = system.file.file_stem().map_or("system".to_string(), |s| s.to_string_lossy().into_owned());
+    let place = |given: &Option<PathBuf>, default: String| -> PathBuf {
+        match (out_dir, given) {
+            (Some(d), Some(g)) => d.join(g.file_name().unwrap_or(g.as_os_str())),
+            (Some(d), None) => d.join(default),
+            (None, Some(g)) => system.output_path(g),
+            (None, None) => PathBuf::from(default),
+        }
+    };
+    let from = system.output.statistics_from.unwrap_or(system.experiment.start);
+    let e = &system.experiment;
+    let summary = Summary {
+        system: system.name.clone().unwrap_or_else(|| stem.clone()),
+        algorithm: match e.algorithm {
+            Algorithm::Jacobi => "jacobi".into(),
+            Algorithm::GaussSeidel => "gauss-seidel".into(),
+        },
+        step: e.step,
+        start: e.start,
+        stop: e.stop,
+        steps: system.steps(),
+        statistics_from: from,
+        warnings: master.warnings.clone(),
+        variables: recording.stats(from).into_iter().collect(),
+    };
+    let (mut csv, mut summary_file) = (None, None);
+    if write {
+        let c = place(&system.output.csv, format!("{stem}.csv"));
+        recording.write_csv(&c)?;
+        let s = place(&system.output.summary, format!("{stem}-summary.toml"));
+        summary.write(&s)?;
+        csv = Some(c);
+        summary_file = Some(s);
+    }
+    Ok(Outcome { recording, summary, csv, summary_file })
+}
