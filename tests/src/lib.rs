@@ -101,3 +101,12 @@ pub fn c_str(p: *const std::os::raw::c_char) -> String {
     // SAFETY: FMI functions return static NUL-terminated strings.
     unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
 }
+
+/// A tool of the project's Python venv (FMPy, pythonfmu ...), made by the README's commands
+/// (scripts/setup.sh) in .venv, or by $VENV.
+pub fn python_tool(tool: &str) -> PathBuf {
+    let venv = std::env::var_os("VENV").map(PathBuf::from).unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../.venv"));
+    let path = venv.join("bin").join(tool);
+    assert!(path.exists(), "{} is missing: run `bash scripts/setup.sh` (the README's commands do) to create the venv from requirements.txt", path.display());
+    path
+}

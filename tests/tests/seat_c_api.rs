@@ -289,3 +289,31 @@ fn fmu_state_get_set_and_serialize_reproduce_the_continuation() {
         (seat.free)(b);
     }
 }
+
+#[test]
+fn log_categories_are_filtered_per_set_debug_logging() {
+    let seat = Seat::open();
+    let set_debug: fmi2SetDebugLoggingTYPE = seat.fmu.function("fmi2SetDebugLogging");
+    let set_debug = set_debug.unwrap();
+    let name = "logging";
+    let inst = seat.new_instance(name);
+    unsafe {
+        assert_eq!((seat.setup)(inst, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert!(take_messages(name).is_empty(), "logCalls is off unless asked for");
+        let calls = [c("logCalls")];
+        let categories = [calls[0].as_ptr()];
+        assert_eq!(set_debug(inst, 1, 1, categories.as_ptr()), OK);
+        assert_eq!((seat.enter)(inst), OK);
+        assert_eq!(take_messages(name), ["fmi2EnterInitializationMode"]);
+        // Errors are reported unless their category is switched off.
+        let errors = [c("logStatusError")];
+        assert_eq!(set_debug(inst, 0, 1, [errors[0].as_ptr()].as_ptr()), OK);
+        assert_eq!((seat.enter)(inst), ERROR);
+        assert_eq!(take_messages(name), Vec::<String>::new());
+        assert_eq!(set_debug(inst, 1, 0, null()), OK);
+        let unknown = [c("logEverything")];
+        assert_eq!(set_debug(inst, 1, 1, [unknown[0].as_ptr()].as_ptr()), ERROR);
+        assert!(take_messages(name).iter().any(|m| m.contains("unknown log category 'logEverything' (declared: logCalls, logStatusWarning, logStatusDiscard, logStatusError)")));
+        (seat.free)(inst);
+    }
+}
