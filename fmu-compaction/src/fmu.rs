@@ -1,0 +1,181 @@
+//! The compaction model as an FMI 2.0 co-simulation model: its variable table and step.
+
+use crate::engine::{Engine, F, Mode, P, Phase, S, VD, YD};
+use crate::params::{Data, Params, Soil};
+use crate::regime::{Regime, classify};
+use fmi2_slave::{Model, StepError, Variable};
+use serde::{Deserialize, Serialize};
+use std::sync::OnceLock;
+
+fn data() -> &'static Data {
+    static DATA: OnceLock<Data> = OnceLock::new();
+    // The compiled-in data file is checked by the tests (tests/params.rs); it cannot fail at run time.
+    DATA.get_or_init(|| Data::load().expect("compiled-in data/compaction.toml parses"))
+}
+
+/// Outputs frozen at the end of the last step (or at initialisation), so that none of them depends
+/// directly on an input set afterwards: drum.a and the mount force use the inputs held over the step.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+struct Outputs {
+    z: f64,
+    v: f64,
+    a: f64,
+    mount_force: f64,
+    vib_force: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CompactionFmu {
+    /// 0 stand-alone (frame m_1 - m_d on the mounts inside), 1 coupled (mount force from the ride FMU).
+    pub mode: i32,
+    /// Soil plasticity parameter eps (Eq 2.27); k_sp, k_se from Table 4-6 / the section 5.3 relation.
+    pub eps: f64,
+    /// false: use soil_k_sp, soil_k_se as given instead of eps.
+    pub soil_from_eps: bool,
+    pub soil: Soil,
+    pub machine: crate::params::Machine,
+    pub numerics: crate::params::Numerics,
+    /// Report drum.z, drum.v relative to the ground sinking at the plastic rate of the last cycle.
+    pub ground_following: bool,
+    /// Inputs.
+    pub f_v_in: f64,
+    pub mount_force_in: f64,
+    engine: Engine,
+    out: Outputs,
+}
+
+impl Default for CompactionFmu {
+    fn default() -> Self {
+        let d = data();
+        let eps = 0.72;
+        let p = d.params(eps).expect("baseline eps = 0.72 is valid");
+        let engine = Engine::new(p, Mode::StandAlone, p.machine.f_v, 0.0).expect("baseline parameters are valid");
+        let mut m = CompactionFmu {
+            mode: 0,
+            eps,
+            soil_from_eps: true,
+            soil: p.soil,
+            machine: p.machine,
+            numerics: p.numerics,
+            ground_following: true,
+            f_v_in: p.machine.f_v,
+            mount_force_in: 0.0,
+            engine,
+            out: Outputs::default(),
+        };
+        m.freeze_outputs();
+        m
+    }
+}
+
+impl CompactionFmu {
+    /// Parameters in effect (eps resolved to stiffnesses unless overridden).
+    pub fn resolved(&self) -> Result<Params, String> {
+        let mode_ok = self.mode == 0 || self.mode == 1;
+        if !mode_ok {
+            return Err(format!("mode = {} is not allowed (0 = stand-alone, 1 = coupled)", self.mode));
+        }
+        let soil = if self.soil_from_eps { data().soils.soil(self.eps).map_err(|e| e.to_string())? } else { self.soil };
+        let p = Params { machine: self.machine, soil, numerics: self.numerics };
+        p.validate().map_err(|e| e.to_string())?;
+        Ok(p)
+    }
+
+    fn mode_enum(&self) -> Mode {
+        if self.mode == 1 { Mode::Coupled } else { Mode::StandAlone }
+    }
+
+    fn freeze_outputs(&mut self) {
+        let e = &self.engine;
+        let (gz, gv) = if self.ground_following { (e.ground, e.ground_rate) } else { (0.0, 0.0) };
+        let w = 2.0 * std::f64::consts::PI * e.f_v;
+        self.out = Outputs {
+            z: e.x[YD] + gz,
+            v: e.x[VD] + gv,
+            a: e.accel(),
+            mount_force: e.mount_force_total(),
+            vib_force: -e.params.machine.eccentric_moment * w * w * e.phi.sin(),
+        };
+    }
+
+    pub fn engine(&self) -> &Engine {
+        &self.engine
+    }
+
+    pub fn regime(&self) -> Regime {
+        let e = &self.engine;
+        classify(&e.cycles, e.params.f_cent(e.f_v), 1.0 / e.f_v)
+    }
+
+    fn plastic_per_cycle(&self) -> f64 {
+        self.engine.cycles.last().map_or(0.0, |c| c.dp)
+    }
+}
+
+const DOCUMENTATION: &str = include_str!("../DOCUMENTATION.md");
+
+impl Model for CompactionFmu {
+    const NAME: &'static str = "Compaction";
+    const DESCRIPTION: &'static str = "Vibratory drum on elasto-plastic soil (thesis section 2.3, Table 4-6): loading, unloading and drum-hop phases located as events";
+    const DOCUMENTATION: &'static str = DOCUMENTATION;
+    const DEFAULT_STEP: f64 = 1e-3;
+    const DEFAULT_STOP: f64 = 2.0;
+
+    fn variables() -> Vec<Variable<Self>> {
+        type V = Variable<CompactionFmu>;
+        vec![
+            V::integer_parameter("mode", "0 = stand-alone: the sprung frame m_1 - m_d on the mounts k_d, c_d is inside this FMU; 1 = coupled: mount.force comes from the ride FMU", |m| m.mode, |m, v| m.mode = v).range(0.0, 1.0),
+            V::parameter("eps", "Soil plasticity parameter eps = k_sp/(k_sp+k_se) (Eq 2.27); Table 4-6 soils at 0.34, 0.72, 0.87, interpolated between (see documentation)", |m| m.eps, |m, v| m.eps = v).range(0.05, 0.97),
+            V::boolean_parameter("soil.from_eps", "true: k_sp, k_se from eps; false: soil.k_sp and soil.k_se as given", |m| m.soil_from_eps, |m, v| m.soil_from_eps = v),
+            V::parameter("soil.k_sp", "Plastic soil stiffness k_sp (used when soil.from_eps = false)", |m| m.soil.k_sp, |m, v| m.soil.k_sp = v).unit("N/m").range(1e4, 1e10),
+            V::parameter("soil.k_se", "Elastic soil stiffness k_se (used when soil.from_eps = false)", |m| m.soil.k_se, |m, v| m.soil.k_se = v).unit("N/m").range(1e4, 1e10),
+            V::parameter("soil.c_se", "Soil damping c_se (Table 4-6)", |m| m.soil.c_se, |m, v| m.soil.c_se = v).unit("N.s/m").range(1.0, 1e8),
+            V::parameter("m_1", "Drum static load m_1 (drum + sprung frame share), Table 4-6", |m| m.machine.m_1, |m, v| m.machine.m_1 = v).unit("kg").range(100.0, 1e5),
+            V::parameter("m_d", "Drum (unsprung) mass m_d, Table 4-1; must not exceed m_1", |m| m.machine.m_d, |m, v| m.machine.m_d = v).unit("kg").range(10.0, 1e5),
+            V::parameter("k_d", "Drum-mount stiffness k_d^z (stand-alone mode), Table 4-1", |m| m.machine.k_d, |m, v| m.machine.k_d = v).unit("N/m").range(1e3, 1e10),
+            V::parameter("c_d", "Drum-mount damping c_d^z (stand-alone mode), Table 4-1", |m| m.machine.c_d, |m, v| m.machine.c_d = v).unit("N.s/m").range(0.0, 1e8),
+            V::parameter("vibrator.eccentric_moment", "Eccentric moment m_v e (5.7 kg m, section 4.6)", |m| m.machine.eccentric_moment, |m, v| m.machine.eccentric_moment = v).unit("kg.m").range(0.0, 100.0),
+            V::parameter("g", "Gravitational acceleration", |m| m.machine.g, |m, v| m.machine.g = v).unit("m/s2").range(9.0, 10.5),
+            V::boolean_parameter("drum.ground_following", "true: drum.z, drum.v relative to a ground level that sinks at the mean plastic rate of the last vibrator cycle (a rolling drum leaves its plastic set behind); false: relative to the initial static equilibrium", |m| m.ground_following, |m, v| m.ground_following = v),
+            V::parameter("numerics.samples_per_cycle", "Event-detection samples per vibrator cycle (solver resolution, not physics)", |m| m.numerics.samples_per_cycle, |m, v| m.numerics.samples_per_cycle = v).range(8.0, 1e5),
+            V::parameter("numerics.event_tolerance", "Event-time tolerance as a fraction of the vibrator period", |m| m.numerics.event_tolerance, |m, v| m.numerics.event_tolerance = v).range(1e-15, 1e-3),
+            V::calculated_parameter("soil.delta_stat", "Static soil deflection m_1 g / k_s* (Eq 2.25)", |m| m.engine.params.delta_stat()).unit("m"),
+            V::calculated_parameter("soil.k_sp_used", "k_sp in effect", |m| m.engine.params.soil.k_sp).unit("N/m"),
+            V::calculated_parameter("soil.k_se_used", "k_se in effect", |m| m.engine.params.soil.k_se).unit("N/m"),
+            V::input("vibrator.frequency", "Vibrator frequency f_v; the phase is integrated (phi' = 2 pi f_v), so a change gives no phase jump", |m| m.f_v_in, |m, v| m.f_v_in = v).unit("Hz").range(1.0, 200.0),
+            V::input("mount.force", "Coupled mode: dynamic part of the vertical force the drum mounts exert on the drum (ride FMU drum_mount.force), positive up; the static frame weight (m_1 - m_d) g is added here. Ignored stand-alone", |m| m.mount_force_in, |m, v| m.mount_force_in = v).unit("N").range(-1e8, 1e8),
+            V::output("drum.z", "Drum elevation relative to its static-equilibrium position (see drum.ground_following), positive up", |m| m.out.z).unit("m"),
+            V::output("drum.v", "Rate of drum.z", |m| m.out.v).unit("m/s"),
+            V::output("drum.a", "Drum acceleration (inputs held over the last step)", |m| m.out.a).unit("m/s2"),
+            V::output("drum.z_surface0", "Drum elevation relative to the initial soil surface (negative: below it; includes all plastic sinkage)", |m| -m.engine.depth()).unit("m"),
+            V::output("soil.deflection", "Soil deflection under the drum from the surface the current impact started on, plus the static plastic set (thesis section 4.7 'soil deflection'), positive down", |m| m.engine.deflection()).unit("m"),
+            V::output("soil.force", "Total soil force F_sTot = F_s + m_1 g (Eq 2.26), compressive positive; 0 in drum hop", |m| m.engine.x[F]).unit("N"),
+            V::output("soil.elastic", "Elastic soil deformation z_se, compression positive", |m| m.engine.x[S]).unit("m"),
+            V::output("soil.plastic", "Accumulated plastic soil deformation (from the initial surface, incl. the static share m_1 g / k_sp), compression positive", |m| m.engine.x[P]).unit("m"),
+            V::output("soil.surface_z", "Elevation of the soil surface under the drum relative to the initial surface (follows the drum in contact)", |m| -(m.engine.x[P] + m.engine.x[S])).unit("m"),
+            V::output("soil.plastic_per_cycle", "Plastic deformation added during the last completed vibrator cycle", |m| m.plastic_per_cycle()).unit("m"),
+            V::output("mount.force_total", "Total vertical force of the drum mounts on the drum, positive up (incl. -(m_1 - m_d) g)", |m| m.out.mount_force).unit("N"),
+            V::output("vibrator.force", "Vertical vibrator force on the drum, positive up: -m_v e w^2 sin(phi) (Eq 2.24, thesis F(t) acts downward)", |m| m.out.vib_force).unit("N"),
+            V::output("vibrator.phase", "Vibrator phase phi in [0, 2 pi)", |m| m.engine.phi).unit("rad"),
+            V::integer_output("phase", "Drum-soil phase: 1 loading (plastic flow), 2 unloading (elastic recovery), 3 drum hop (no contact)", |m| m.engine.phase as i32),
+            V::boolean_output("contact", "Drum in contact with the soil (phase 1 or 2)", |m| m.engine.phase != Phase::Hop),
+            V::integer_output("regime", "From the last 8 vibrator cycles: 0 not yet known, 1 continuous contact, 2 partial uplift, 3 double jump (period 2 cycles), 4 chaotic", |m| m.regime() as i32),
+        ]
+    }
+
+    fn initialize(&mut self, start_time: f64) -> Result<(), String> {
+        let p = self.resolved()?;
+        self.engine = Engine::new(p, self.mode_enum(), self.f_v_in, start_time)?;
+        self.engine.set_inputs(self.f_v_in, if self.mode == 1 { self.mount_force_in } else { 0.0 })?;
+        self.freeze_outputs();
+        Ok(())
+    }
+
+    fn do_step(&mut self, _time: f64, step: f64) -> Result<(), StepError> {
+        let mf = if self.mode == 1 { self.mount_force_in } else { 0.0 };
+        self.engine.set_inputs(self.f_v_in, mf).map_err(StepError::Discard)?;
+        self.engine.advance(step).map_err(StepError::Error)?;
+        self.freeze_outputs();
+        Ok(())
+    }
+}
