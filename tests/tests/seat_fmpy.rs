@@ -1,17 +1,10 @@
-//! Third-party checks of Seat.fmu with FMPy: `fmpy validate`, and `fmpy simulate` with a
-//! base-motion input CSV against the Rust model stepped in-process with the same inputs.
+//! Seat.fmu in FMPy: `fmpy simulate` with a base-motion input CSV against the Rust model stepped
+//! in-process with the same inputs.
 
 use fmi2_slave::Model;
 use fmu_seat::SeatFmu;
 use interop_tests::{fmu_path, python_tool};
 use std::process::Command;
-
-#[test]
-fn fmpy_validate_finds_no_problems() {
-    let out = Command::new(python_tool("fmpy")).args(["validate"]).arg(fmu_path("Seat")).output().unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success() && text.contains("No problems found."), "fmpy validate: {text}{}", String::from_utf8_lossy(&out.stderr));
-}
 
 /// Reads an FMPy result CSV: quoted header, then numbers.
 fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {

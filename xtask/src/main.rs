@@ -16,7 +16,10 @@ struct Fmu {
 }
 
 fn fmus() -> Vec<Fmu> {
-    vec![Fmu { name: fmu_seat::SeatFmu::NAME, package: "fmu-seat-export", library: "seat_fmu", write: write_fmu::<fmu_seat::SeatFmu> }]
+    vec![
+        Fmu { name: fmu_seat::SeatFmu::NAME, package: "fmu-seat-export", library: "seat_fmu", write: write_fmu::<fmu_seat::SeatFmu> },
+        Fmu { name: fmu_compaction::CompactionFmu::NAME, package: "fmu-compaction-export", library: "compaction_fmu", write: write_fmu::<fmu_compaction::CompactionFmu> },
+    ]
 }
 
 fn target_dir() -> PathBuf {
