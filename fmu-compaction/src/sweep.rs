@@ -85,3 +85,61 @@ pub fn boundaries(variant: &Variant, tol: f64, opts: SimOptions) -> Result<Bound
         double_jump: onset(variant, Regime::DoubleJump, 0.6, 0.95, 15, tol, opts)?,
     })
 }
+
+/// One machine variant of a section 5.3 study and what it gives.
+#[derive(Debug, Clone)]
+pub struct StudyPoint {
+    pub label: String,
+    pub variant: Variant,
+    pub boundaries: Boundaries,
+    /// (eps, regime, plastic increment per cycle, section 5.3 residual) at the probe soils.
+    pub probes: Vec<(f64, Regime, f64, f64)>,
+}
+
+/// Soils at which the studies report regime and plastic deformation ("intermediate levels of soil
+/// stiffness", sections 5.3.2-5.3.3, plus a soft soil for the drum-load study).
+pub const PROBE_EPS: [f64; 4] = [0.4, 0.6, 0.7, 0.8];
+
+/// The variants of sections 5.3.1-5.3.3 (Table 5-7 for the configurations; m_d = 3280 kg there).
+pub fn study_variants() -> Vec<(&'static str, Vec<(String, Variant)>)> {
+    let cfg = |m_1: f64| Variant { m_1: Some(m_1), m_d: Some(3280.0), ..Variant::default() };
+    let md = |dm: f64| Variant { m_1: Some(6100.0 + dm), m_d: Some(3300.0 + dm), ..Variant::default() };
+    let me = |s: f64| Variant { moment_scale: s, ..Variant::default() };
+    let fv = |f: f64| Variant { f_v: f, ..Variant::default() };
+    vec![
+        ("5.3.1 drum load / sprung mass (Table 5-7)", vec![
+            ("A: m_1 6120 kg, sprung 2840 kg".to_string(), cfg(6120.0)),
+            ("B: m_1 6160 kg, sprung 2880 kg".to_string(), cfg(6160.0)),
+            ("C: m_1 7680 kg, sprung 4400 kg".to_string(), cfg(7680.0)),
+        ]),
+        ("5.3.2 unsprung mass (drum shell 15-40 mm)", vec![
+            ("m_d -350 kg".to_string(), md(-350.0)),
+            ("m_d baseline 3300 kg".to_string(), md(0.0)),
+            ("m_d +650 kg".to_string(), md(650.0)),
+        ]),
+        ("5.3.2 eccentric moment", vec![
+            ("50% (2.85 kg m)".to_string(), me(0.5)),
+            ("100% (5.7 kg m)".to_string(), me(1.0)),
+            ("150%".to_string(), me(1.5)),
+            ("200% (11.4 kg m)".to_string(), me(2.0)),
+        ]),
+        ("5.3.3 vibrator frequency", vec![
+            ("26 Hz".to_string(), fv(26.0)),
+            ("27 Hz".to_string(), fv(27.0)),
+            ("30 Hz".to_string(), fv(30.0)),
+            ("33 Hz".to_string(), fv(33.0)),
+            ("35 Hz".to_string(), fv(35.0)),
+        ]),
+    ]
+}
+
+/// Runs one study point: both boundaries (to `tol` in eps) and the probe soils.
+pub fn study_point(label: &str, variant: Variant, tol: f64, opts: SimOptions) -> Result<StudyPoint, String> {
+    let boundaries = boundaries(&variant, tol, opts)?;
+    let mut probes = Vec::new();
+    for eps in PROBE_EPS {
+        let s = run(&variant, eps, opts)?;
+        probes.push((eps, s.regime, s.plastic_per_cycle, s.residual_max));
+    }
+    Ok(StudyPoint { label: label.to_string(), variant, boundaries, probes })
+}
