@@ -11,6 +11,7 @@
 //!   and digital time-domain filters.
 //! - [`metrics`]: rms, running rms and MTVV, VDV, crest factor, vibration total value.
 //! - [`exposure`]: A(8), VDV exposure and the EU 2002/44/EC verdict.
+//! - [`report`]: all of the above for one axis in one call ([`report::evaluate_axis`]).
 //! - [`data`]: the standard's numbers, loaded from `data/iso2631.toml`.
 
 pub mod bands;
@@ -18,6 +19,7 @@ pub mod data;
 pub mod exposure;
 pub mod metrics;
 pub mod psd;
+pub mod report;
 pub mod weighting;
 
 pub use bands::{Band, BandSpectrum, third_octave_bands};

@@ -109,7 +109,7 @@ pub fn welch_psd(x: &[f64], fs: f64, nperseg: usize, overlap: f64) -> Result<Psd
         .iter()
         .enumerate()
         .map(|(k, a)| {
-            let one_sided = if k == 0 || (nperseg % 2 == 0 && k == nperseg / 2) { 1.0 } else { 2.0 };
+            let one_sided = if k == 0 || (nperseg.is_multiple_of(2) && k == nperseg / 2) { 1.0 } else { 2.0 };
             a * scale * one_sided
         })
         .collect();

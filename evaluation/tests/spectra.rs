@@ -130,3 +130,23 @@ fn bad_arguments_are_named() {
     assert!(psd.mean_square_between(1.0, 80.0).unwrap_err().to_string().contains("f_hi"));
     assert!(Weighting::Wc.band_factor(&evaluation::Band::from_nominal(1.0).unwrap(), FactorSource::Table).is_err());
 }
+
+/// The one-call report on a two-tone signal: Eq 5.1 gives the total power in 0.5..80 Hz, the
+/// band path the table-weighted sum, and the time-domain path agrees with it within the
+/// filter's 1.5 % and the table's rounding.
+#[test]
+fn evaluate_axis_on_two_tones() {
+    use evaluation::report::{Config, evaluate_axis};
+    let fs = 1024.0;
+    let n = 64 * 1024;
+    let x: Vec<f64> = sine(1.0, 2.0, fs, n).iter().zip(sine(0.5, 16.0, fs, n)).map(|(a, b)| a + b).collect();
+    let r = evaluate_axis(&x, fs, Weighting::Wk, &Config::thesis()).unwrap();
+    assert!((r.a - (0.5f64 + 0.125).sqrt()).abs() < 1e-9, "a = {}", r.a);
+    let expect = ((0.531f64 / 2f64.sqrt()).powi(2) + (0.768f64 * 0.5 / 2f64.sqrt()).powi(2)).sqrt();
+    assert!((r.a_w - expect).abs() < 1e-6, "a_w = {} vs {expect}", r.a_w);
+    let td = r.time_domain.unwrap();
+    // The 0.4 Hz high-pass start transient makes the whole-record rms slightly larger.
+    assert!((td.a_w / r.a_w - 1.0).abs() < 0.02, "time-domain {} vs bands {}", td.a_w, r.a_w);
+    assert!(evaluate_axis(&x[..1000], fs, Weighting::Wk, &Config::thesis()).is_err());
+    assert!(evaluate_axis(&x, 256.0, Weighting::Wk, &Config::thesis()).unwrap().time_domain.is_none());
+}
