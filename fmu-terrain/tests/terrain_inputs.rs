@@ -79,3 +79,36 @@ fn bad_parameters_are_named() {
     assert_eq!(Plank::new(0.0, 0.05, 0.1, 0.0).unwrap_err().name, "plank_edge");
     assert_eq!(Plank::new(0.0, f64::NAN, 0.1, 0.02).unwrap_err().name, "plank_height");
 }
+
+/// Eq 4.12: with the rear input delayed by tau, the sum z_0f + z_0r has the PSD
+/// S(f) |1 + e^{-j 2 pi f tau}|^2 = S(f) (2 + 2 cos(2 pi f tau)): wheelbase filtering with
+/// zeros at f = (2k + 1) / (2 tau). Octave-band Welch averages within the statistical tolerance
+/// of tests/profiles.rs, and the first notch (0.48 Hz for 2.9 m at 10 km/h) holds well under
+/// 5 % of the in-phase level.
+#[test]
+fn front_rear_sum_shows_wheelbase_filtering() {
+    use evaluation::welch_psd;
+    let band = Band::default_realisation();
+    let spec = Spectrum::test_track();
+    let v = 10.0 / 3.6;
+    let (wb, fs) = (2.9, 50.0);
+    let t = Terrain::new(Surface::Random(Arc::new(RandomProfile::new(spec, band, 12).unwrap())), v, wb, 0.0).unwrap();
+    let tau = t.delay();
+    let n = (band.length / v * fs) as usize;
+    let sum: Vec<f64> = t.sample(fs, n).iter().map(|i| i.front_z + i.rear_z).collect();
+    let psd = welch_psd(&sum, fs, 8192, 0.75).unwrap();
+    let target = |f: f64| spec.temporal_density_hz(f, v) * (2.0 + 2.0 * (2.0 * std::f64::consts::PI * f * tau).cos());
+    let mut lo = 0.5;
+    while lo * 2.0 <= 16.0 {
+        let bins: Vec<usize> = (0..psd.s.len()).filter(|&k| psd.frequency(k) >= lo && psd.frequency(k) < 2.0 * lo).collect();
+        let est: f64 = bins.iter().map(|&k| psd.s[k]).sum();
+        let tgt: f64 = bins.iter().map(|&k| target(psd.frequency(k))).sum();
+        let tol = 0.02 + 4.0 / ((bins.len() * psd.segments) as f64 / 4.0).sqrt();
+        assert!((est / tgt - 1.0).abs() < tol, "{lo}..{} Hz: ratio {} (tolerance {tol})", 2.0 * lo, est / tgt);
+        lo *= 2.0;
+    }
+    let notch = 1.0 / (2.0 * tau);
+    assert!((notch - 0.479).abs() < 1e-3);
+    let k = (notch / psd.df).round() as usize;
+    assert!(psd.s[k] < 0.05 * 4.0 * spec.temporal_density_hz(notch, v), "notch holds {}", psd.s[k]);
+}
