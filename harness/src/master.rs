@@ -16,6 +16,7 @@
 use crate::error::{Error, Result};
 use crate::fmu::{Fmu, Instance, ModelDescription, StepOutcome, VarType};
 use crate::record::Recording;
+use crate::source::Signal;
 use crate::system::{Algorithm, Endpoint, Resolved, System, Value};
 
 /// The guard's window: mean squares are compared over consecutive windows of this many steps.
@@ -66,7 +67,11 @@ pub struct Master {
     names: Vec<String>,
     instances: Vec<Instance>,
     descriptions: Vec<ModelDescription>,
-    signals: Vec<crate::source::SignalSpec>,
+    signals: Vec<Signal>,
+    /// The time the signals were last evaluated at.
+    signal_time: f64,
+    /// Per signal: value and derivative buffers, one entry per port.
+    signal_buf: Vec<(Vec<f64>, Vec<f64>)>,
     /// Slot for each (signal, port) that is used, else usize::MAX.
     signal_slots: Vec<Vec<usize>>,
     values: Vec<f64>,
@@ -108,9 +113,9 @@ impl Master {
             fmus.push(Fmu::load(&spec.fmu)?);
         }
         let descriptions: Vec<ModelDescription> = fmus.iter().map(|f| f.description.clone()).collect();
-        let signals: Vec<crate::source::SignalSpec> = system.signals.values().cloned().collect();
+        let mut signals = Vec::new();
         for (name, s) in system.signals.iter() {
-            s.check(name).map_err(|p| Error::System { file: system.file.clone(), problem: p })?;
+            signals.push(Signal::new(s, name, system.experiment.start).map_err(|p| Error::System { file: system.file.clone(), problem: p })?);
         }
         let ports: Vec<_> = signals.iter().map(|s| s.ports()).collect();
         let refs: Vec<&ModelDescription> = descriptions.iter().collect();
@@ -135,7 +140,7 @@ impl Master {
         r: Resolved,
         instances: Vec<Instance>,
         descriptions: Vec<ModelDescription>,
-        signals: Vec<crate::source::SignalSpec>,
+        signals: Vec<Signal>,
         algorithm: Algorithm,
         start: f64,
         step: f64,
@@ -237,11 +242,14 @@ impl Master {
             p.bool_buf = vec![0; p.bool_vrs.len()];
         }
         let ng = guarded.len();
+        let signal_buf = signals.iter().map(|s| (vec![0.0; s.ports().len()], vec![0.0; s.ports().len()])).collect();
         Ok(Master {
             names: r.instance_names,
             instances,
             descriptions,
             signals,
+            signal_buf,
+            signal_time: f64::NAN,
             signal_slots,
             values: vec![0.0; count],
             previous: vec![0.0; count],
@@ -340,13 +348,21 @@ impl Master {
     }
 
     fn evaluate_signals(&mut self, t: f64) {
+        // Evaluated once per time (recording and the next step share t_{k+1}), so that
+        // `previous` keeps the value of the previous communication point.
+        if t == self.signal_time {
+            return;
+        }
+        self.signal_time = t;
         for (j, sig) in self.signals.iter().enumerate() {
-            let e = sig.evaluate(t);
+            let (v, d) = &mut self.signal_buf[j];
+            sig.evaluate(t, v, d);
             for (p, &s) in self.signal_slots[j].iter().enumerate() {
                 if s != usize::MAX {
                     self.previous[s] = self.values[s];
-                    self.values[s] = e[p];
-                    self.signal_der[s] = e[p + 1];
+                    self.values[s] = v[p];
+                    // NaN (derivative not known exactly): difference quotient, as for FMU outputs.
+                    self.signal_der[s] = d[p];
                 }
             }
         }

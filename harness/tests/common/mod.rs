@@ -11,16 +11,23 @@ pub fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
 }
 
-/// The Python with pythonfmu: $HARNESS_PYTHON, else /tmp/venvtest/bin/python, else python3.
+/// The Python with pythonfmu and FMPy: $HARNESS_PYTHON, else the project venv ($VENV or
+/// .venv, made by scripts/setup.sh), else /tmp/venvtest, else python3.
 pub fn python() -> String {
-    let candidates = [std::env::var("HARNESS_PYTHON").ok(), Some("/tmp/venvtest/bin/python".into()), Some("python3".into())];
+    let venv = std::env::var("VENV").unwrap_or_else(|_| format!("{}/../.venv", env!("CARGO_MANIFEST_DIR")));
+    let candidates = [
+        std::env::var("HARNESS_PYTHON").ok(),
+        Some(format!("{venv}/bin/python")),
+        Some("/tmp/venvtest/bin/python".into()),
+        Some("python3".into()),
+    ];
     for c in candidates.into_iter().flatten() {
         let ok = Command::new(&c).args(["-c", "import pythonfmu"]).output().is_ok_and(|o| o.status.success());
         if ok {
             return c;
         }
     }
-    panic!("no Python with pythonfmu found: `pip install pythonfmu` or set HARNESS_PYTHON to a python that has it");
+    panic!("no Python with pythonfmu found: run `bash scripts/setup.sh` (creates .venv) or set HARNESS_PYTHON to a python that has pythonfmu and fmpy");
 }
 
 /// The directory where this test process keeps built FMUs.
@@ -111,4 +118,12 @@ pub fn c_fmu(name: &str, xml: &str, library: &Path, model_identifier: &str) -> P
     let lib = std::fs::read(library).unwrap();
     let so = format!("binaries/linux64/{model_identifier}.so");
     zip_file(&format!("{name}.fmu"), &[("modelDescription.xml", xml.as_bytes()), (&so, &lib)], &[])
+}
+
+/// One of the project's packaged FMUs (target/fmu/<name>.fmu); fails with how to build it.
+pub fn project_fmu(name: &str) -> PathBuf {
+    let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target"));
+    let p = target.join("fmu").join(format!("{name}.fmu"));
+    assert!(p.is_file(), "{} is missing: build the FMUs first with `cargo xtask fmu`", p.display());
+    p
 }
