@@ -132,6 +132,20 @@ pub struct Engine {
     pub n_cycles: u64,
     /// Number of located phase switches (diagnostics).
     pub n_switches: u64,
+    /// When Some, every switch is appended (tests and diagnostics).
+    pub log: Option<Vec<Switch>>,
+}
+
+/// A located phase switch.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct Switch {
+    pub t: f64,
+    pub from: Phase,
+    pub to: Phase,
+    /// F_sTot just before and just after the switch, N.
+    pub f_before: f64,
+    pub f_after: f64,
+    pub v_d: f64,
 }
 
 impl Engine {
@@ -166,6 +180,7 @@ impl Engine {
             cycles: Vec::new(),
             n_cycles: 0,
             n_switches: 0,
+            log: None,
         })
     }
 
@@ -247,21 +262,26 @@ impl Engine {
         a
     }
 
-    /// Event functionals of `phase`: (kind, row); a switch fires when row . x < 0.
-    fn events(&self, phase: Phase, a: &Mat) -> Vec<(EvKind, SVector<f64, N>)> {
+    /// Event functionals of `phase`: (kind, row, noise floor); a switch fires when row . x < -floor.
+    /// The floors are 1e-9 of the function's natural scale (static load m_1 g, its rate m_1 g w, the
+    /// static deflections): far below any real crossing, above the rounding of the 60 kN static balance,
+    /// which otherwise makes a drum at rest flip between loading and unloading on noise.
+    fn events(&self, phase: Phase, a: &Mat) -> Vec<(EvKind, SVector<f64, N>, f64)> {
         let so = &self.params.soil;
+        let wgt = self.params.machine.m_1 * self.params.machine.g;
+        let rate = wgt * self.omega();
         let mut ev = Vec::with_capacity(3);
         match phase {
             Phase::Loading => {
                 // p' >= 0
-                ev.push((EvKind::Switch(Phase::Unloading), a.row(P).transpose()));
+                ev.push((EvKind::Switch(Phase::Unloading), a.row(P).transpose(), 1e-9 * rate / so.k_sp));
             }
             Phase::Unloading => {
                 let mut f = Vecn::zeros();
                 f[F] = 1.0;
-                ev.push((EvKind::Switch(Phase::Hop), f));
+                ev.push((EvKind::Switch(Phase::Hop), f, 1e-9 * wgt));
                 // -F' >= 0 while unloading
-                ev.push((EvKind::Switch(Phase::Loading), -a.row(F).transpose()));
+                ev.push((EvKind::Switch(Phase::Loading), -a.row(F).transpose(), 1e-9 * rate));
             }
             Phase::Hop => {
                 // gap = y_d - (delta_stat - p - s) >= 0
@@ -270,13 +290,12 @@ impl Engine {
                 g[P] = 1.0;
                 g[S] = 1.0;
                 g[ONE] = -self.params.delta_stat();
-                ev.push((EvKind::Switch(Phase::Loading), g));
+                ev.push((EvKind::Switch(Phase::Loading), g, 1e-9 * self.params.delta_stat()));
             }
         }
-        let _ = so;
         let mut v = Vecn::zeros();
         v[VD] = 1.0;
-        ev.push((EvKind::Turn, v));
+        ev.push((EvKind::Turn, v, 0.0));
         ev
     }
 
@@ -344,6 +363,12 @@ impl Engine {
         r
     }
 
+    /// As [`Engine::advance`] but leaves the state where an error occurred (diagnostics).
+    #[doc(hidden)]
+    pub fn advance_debug(&mut self, h: f64) -> Result<(), String> {
+        self.advance_inner(h)
+    }
+
     fn advance_inner(&mut self, h: f64) -> Result<(), String> {
         let t_end = self.t + h;
         let w = self.omega();
@@ -376,11 +401,11 @@ impl Engine {
             let events = self.events(self.phase, &a);
             // Earliest switch in (0, dt].
             let mut first: Option<(f64, Phase)> = None;
-            for (kind, c) in &events {
+            for (kind, c, floor) in &events {
                 if let EvKind::Switch(to) = kind {
                     let g = |tau: f64| (c.transpose() * (prop(tau) * x0))[0];
                     let g1 = c.dot(&x1);
-                    if g1 >= 0.0 {
+                    if g1 >= -floor {
                         continue;
                     }
                     let g0 = c.dot(&x0);
@@ -405,7 +430,7 @@ impl Engine {
             // Turning points of the drum in (0, tau]: exact depth extremes.
             let xt = if next.is_some() { prop(tau) * x0 } else { x1 };
             if tau > 0.0 && x0[VD] * xt[VD] < 0.0 {
-                let c = events.iter().find(|(k, _)| *k == EvKind::Turn).unwrap().1;
+                let c = events.iter().find(|(k, _, _)| *k == EvKind::Turn).unwrap().1;
                 let sgn = x0[VD].signum();
                 let g = |s: f64| sgn * (c.transpose() * (prop(s) * x0))[0];
                 let tt = locate(&g, 0.0, sgn * x0[VD], tau, sgn * xt[VD], tol);
@@ -445,6 +470,7 @@ impl Engine {
     fn switch(&mut self, to: Phase) {
         let so = self.params.soil;
         let from = self.phase;
+        let f_before = self.x[F];
         if from == Phase::Unloading && to != Phase::Unloading {
             // End of an unloading: the section 5.3 residual-depth measure.
             self.current.residual = Some(self.deflection_of(&self.x) - self.x[F] / so.k_se);
@@ -471,6 +497,9 @@ impl Engine {
         self.phase = to;
         self.n_switches += 1;
         self.current.switches += 1;
+        if let Some(log) = self.log.as_mut() {
+            log.push(Switch { t: self.t, from, to, f_before, f_after: self.x[F], v_d: self.x[VD] });
+        }
     }
 
     fn close_cycle(&mut self) {
