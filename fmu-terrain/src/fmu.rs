@@ -138,7 +138,7 @@ macro_rules! real_param {
 }
 
 impl Model for TerrainFmu {
-    const NAME: &'static str = "terrain_fmu";
+    const NAME: &'static str = "Terrain";
     const DESCRIPTION: &'static str = "Terrain excitation of a two-axle compactor: random road (ISO 8608 / identified test track) or plank obstacle, rear input delayed by wheelbase / speed";
     const DOCUMENTATION: &'static str = r#"
 # Terrain excitation (fmu-terrain)
