@@ -22,7 +22,7 @@
 //! With this rule F, p, s, y, v are continuous at every switch and each switch variable crosses zero with
 //! a nonzero rate, so there is no chattering.
 
-use crate::params::Params;
+use crate::params::{Params, PhaseRule};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -271,19 +271,31 @@ impl Engine {
         let wgt = self.params.machine.m_1 * self.params.machine.g;
         let rate = wgt * self.omega();
         let mut ev = Vec::with_capacity(3);
-        match phase {
-            Phase::Loading => {
+        let mut f = Vecn::zeros();
+        f[F] = 1.0;
+        let mut vd = Vecn::zeros();
+        vd[VD] = 1.0;
+        let v_floor = 1e-9 * rate / self.params.soil.k_star();
+        match (phase, self.params.rule) {
+            (Phase::Loading, PhaseRule::PlasticFlow) => {
                 // p' >= 0
                 ev.push((EvKind::Switch(Phase::Unloading), a.row(P).transpose(), 1e-9 * rate / so.k_sp));
             }
-            Phase::Unloading => {
-                let mut f = Vecn::zeros();
-                f[F] = 1.0;
+            (Phase::Unloading, PhaseRule::PlasticFlow) => {
                 ev.push((EvKind::Switch(Phase::Hop), f, 1e-9 * wgt));
                 // -F' >= 0 while unloading
                 ev.push((EvKind::Switch(Phase::Loading), -a.row(F).transpose(), 1e-9 * rate));
             }
-            Phase::Hop => {
+            (Phase::Loading, PhaseRule::DrumVelocity) => {
+                // drum moving down: -v_d >= 0; F may fall to 0 as p recovers
+                ev.push((EvKind::Switch(Phase::Unloading), -vd, v_floor));
+                ev.push((EvKind::Switch(Phase::Hop), f, 1e-9 * wgt));
+            }
+            (Phase::Unloading, PhaseRule::DrumVelocity) => {
+                ev.push((EvKind::Switch(Phase::Hop), f, 1e-9 * wgt));
+                ev.push((EvKind::Switch(Phase::Loading), vd, v_floor));
+            }
+            (Phase::Hop, _) => {
                 // gap = y_d - (delta_stat - p - s) >= 0
                 let mut g = Vecn::zeros();
                 g[YD] = 1.0;
@@ -467,7 +479,14 @@ impl Engine {
     }
 
     /// Applies a phase switch, projecting the state onto the new phase's constraint.
-    fn switch(&mut self, to: Phase) {
+    fn switch(&mut self, to_requested: Phase) {
+        // Velocity rule: a landing while the drum still moves up (the recovering soil catches it) is an
+        // unloading contact, not a loading one.
+        let to = if self.params.rule == PhaseRule::DrumVelocity && self.phase == Phase::Hop && self.x[VD] > 0.0 {
+            Phase::Unloading
+        } else {
+            to_requested
+        };
         let so = self.params.soil;
         let from = self.phase;
         let f_before = self.x[F];
@@ -477,6 +496,10 @@ impl Engine {
         }
         match to {
             Phase::Unloading => {
+                if from == Phase::Hop {
+                    self.x[P] = self.params.delta_stat() - self.x[YD] - self.x[S];
+                    self.current.landings += 1;
+                }
                 // F = k_se s + c_se s' with s' = -v_d (continuous: at p' = 0 this equals the loading force)
                 self.x[F] = so.k_se * self.x[S] - so.c_se * self.x[VD];
             }

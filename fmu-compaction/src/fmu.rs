@@ -1,7 +1,7 @@
 //! The compaction model as an FMI 2.0 co-simulation model: its variable table and step.
 
 use crate::engine::{Engine, F, Mode, P, Phase, S, VD, YD};
-use crate::params::{Data, Params, Soil};
+use crate::params::{Data, Params, PhaseRule, Soil};
 use crate::regime::{Regime, classify};
 use fmi2_slave::{Model, StepError, Variable};
 use serde::{Deserialize, Serialize};
@@ -35,6 +35,8 @@ pub struct CompactionFmu {
     pub soil: Soil,
     pub machine: crate::params::Machine,
     pub numerics: crate::params::Numerics,
+    /// 0 plastic-flow phase rule (default), 1 the thesis's drum-velocity rule.
+    pub phase_rule: i32,
     /// Report drum.z, drum.v relative to the ground sinking at the plastic rate of the last cycle.
     pub ground_following: bool,
     /// Inputs.
@@ -58,6 +60,7 @@ impl Default for CompactionFmu {
             machine: p.machine,
             numerics: p.numerics,
             ground_following: true,
+            phase_rule: 0,
             f_v_in: p.machine.f_v,
             mount_force_in: 0.0,
             engine,
@@ -76,7 +79,12 @@ impl CompactionFmu {
             return Err(format!("mode = {} is not allowed (0 = stand-alone, 1 = coupled)", self.mode));
         }
         let soil = if self.soil_from_eps { data().soils.soil(self.eps).map_err(|e| e.to_string())? } else { self.soil };
-        let p = Params { machine: self.machine, soil, numerics: self.numerics };
+        let rule = match self.phase_rule {
+            0 => PhaseRule::PlasticFlow,
+            1 => PhaseRule::DrumVelocity,
+            r => return Err(format!("phase_rule = {r} is not allowed (0 = plastic flow, 1 = thesis drum-velocity rule)")),
+        };
+        let p = Params { machine: self.machine, soil, numerics: self.numerics, rule };
         p.validate().map_err(|e| e.to_string())?;
         Ok(p)
     }
@@ -136,6 +144,7 @@ impl Model for CompactionFmu {
             V::parameter("c_d", "Drum-mount damping c_d^z (stand-alone mode), Table 4-1", |m| m.machine.c_d, |m, v| m.machine.c_d = v).unit("N.s/m").range(0.0, 1e8),
             V::parameter("vibrator.eccentric_moment", "Eccentric moment m_v e (5.7 kg m, section 4.6)", |m| m.machine.eccentric_moment, |m, v| m.machine.eccentric_moment = v).unit("kg.m").range(0.0, 100.0),
             V::parameter("g", "Gravitational acceleration", |m| m.machine.g, |m, v| m.machine.g = v).unit("m/s2").range(9.0, 10.5),
+            V::integer_parameter("phase_rule", "0 = plastic-flow rule (loading while p' >= 0; default, see documentation), 1 = the thesis's literal rule (loading while the drum moves down), for comparison", |m| m.phase_rule, |m, v| m.phase_rule = v).range(0.0, 1.0),
             V::boolean_parameter("drum.ground_following", "true: drum.z, drum.v relative to a ground level that sinks at the mean plastic rate of the last vibrator cycle (a rolling drum leaves its plastic set behind); false: relative to the initial static equilibrium", |m| m.ground_following, |m, v| m.ground_following = v),
             V::parameter("numerics.samples_per_cycle", "Event-detection samples per vibrator cycle (solver resolution, not physics)", |m| m.numerics.samples_per_cycle, |m, v| m.numerics.samples_per_cycle = v).range(8.0, 1e5),
             V::parameter("numerics.event_tolerance", "Event-time tolerance as a fraction of the vibrator period", |m| m.numerics.event_tolerance, |m, v| m.numerics.event_tolerance = v).range(1e-15, 1e-3),

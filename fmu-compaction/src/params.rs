@@ -169,12 +169,24 @@ impl Numerics {
     }
 }
 
+/// Which condition separates loading from unloading (see DOCUMENTATION.md).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+pub enum PhaseRule {
+    /// Loading while the plastic element flows (p' = F'/k_sp >= 0): p only grows, F is continuous. Default.
+    #[default]
+    PlasticFlow,
+    /// The thesis's literal conditions (section 2.3.1): loading while the drum moves down, unloading while
+    /// it moves up. p may decrease in loading and F jumps by c_se s' at the lowest point. For comparison.
+    DrumVelocity,
+}
+
 /// Everything the model needs.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 pub struct Params {
     pub machine: Machine,
     pub soil: Soil,
     pub numerics: Numerics,
+    pub rule: PhaseRule,
 }
 
 /// The data file, parsed.
@@ -220,7 +232,7 @@ impl Data {
 
     /// The thesis baseline (Table 4-6, 6-cylinder machine) on the soil of plasticity `eps`.
     pub fn params(&self, eps: f64) -> Result<Params, ParamError> {
-        let p = Params { machine: self.machine, soil: self.soils.soil(eps)?, numerics: self.numerics };
+        let p = Params { machine: self.machine, soil: self.soils.soil(eps)?, numerics: self.numerics, rule: PhaseRule::default() };
         p.validate()?;
         Ok(p)
     }

@@ -54,3 +54,31 @@ pub fn classify(cycles: &[Cycle], f_cent: f64, period: f64) -> Regime {
         Regime::Chaotic
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cycle(peak: f64, contact: f64, liftoffs: u32) -> Cycle {
+        Cycle { t_end: 0.0, peak_force: peak, liftoffs, landings: liftoffs, switches: 0, contact_time: contact, dp: 0.0, max_depth: 0.0, residual: None }
+    }
+
+    #[test]
+    fn codes_from_synthetic_histories() {
+        let (fc, t) = (245e3, 1.0 / 33.0);
+        assert_eq!(classify(&vec![cycle(1e5, t, 0); 7], fc, t), Regime::Unknown);
+        assert_eq!(classify(&vec![cycle(1e5, t, 0); 8], fc, t), Regime::ContinuousContact);
+        assert_eq!(classify(&vec![cycle(1.2e5, 0.9 * t, 1); 8], fc, t), Regime::PartialUplift);
+        // Peaks varying by 0.5% of F_cent still count as period 1; 2% does not.
+        let jitter: Vec<_> = (0..8).map(|k| cycle(1.2e5 + (k % 2) as f64 * 0.005 * fc, 0.9 * t, 1)).collect();
+        assert_eq!(classify(&jitter, fc, t), Regime::PartialUplift);
+        let alt: Vec<_> = (0..8).map(|k| if k % 2 == 0 { cycle(2.0e5, 0.4 * t, 1) } else { cycle(0.8e5, 0.3 * t, 0) }).collect();
+        assert_eq!(classify(&alt, fc, t), Regime::DoubleJump);
+        let p3: Vec<_> = (0..8).map(|k| cycle(1e5 + 4e4 * (k % 3) as f64, 0.5 * t, 1)).collect();
+        assert_eq!(classify(&p3, fc, t), Regime::Chaotic);
+        // Only the last WINDOW cycles count.
+        let mut h = vec![cycle(2.0e5, 0.4 * t, 1); 20];
+        h.extend(vec![cycle(1e5, t, 0); 8]);
+        assert_eq!(classify(&h, fc, t), Regime::ContinuousContact);
+    }
+}

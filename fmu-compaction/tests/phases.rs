@@ -87,3 +87,29 @@ fn elastic_limit_matches_the_closed_form_frequency_response() {
     let expected = m.m_1 * m.g + f_amp;
     assert!((s.peak_force - expected).abs() < 0.003 * f_amp, "peak {} vs closed form {expected}", s.peak_force);
 }
+
+#[test]
+fn thesis_velocity_rule_gives_close_peaks_but_recovers_plastic_deformation() {
+    // The literal rule of section 2.3.1 (loading while the drum moves down) changes peak force by < 2%
+    // and keeps the regimes at the soft and dense soils, but lets p decrease between the force peak and
+    // the lowest point, which is why it is not the default.
+    for eps in [0.34, 0.87] {
+        let a = simulate_standalone(&baseline(eps).unwrap(), 33.0, SimOptions::default()).unwrap();
+        let mut p = baseline(eps).unwrap();
+        p.rule = PhaseRule::DrumVelocity;
+        let b = simulate_standalone(&p, 33.0, SimOptions::default()).unwrap();
+        assert_eq!(a.regime, b.regime, "eps {eps}");
+        assert!((a.peak_force - b.peak_force).abs() < 0.02 * a.peak_force, "eps {eps}: {} vs {}", a.peak_force, b.peak_force);
+    }
+    let mut p = baseline(0.34).unwrap();
+    p.rule = PhaseRule::DrumVelocity;
+    let mut e = Engine::new(p, Mode::StandAlone, 33.0, 0.0).unwrap();
+    let mut prev = e.x[P];
+    let mut most_negative: f64 = 0.0;
+    for _ in 0..5000 {
+        e.advance(1e-4).unwrap();
+        most_negative = most_negative.min(e.x[P] - prev);
+        prev = e.x[P];
+    }
+    assert!(most_negative < -1e-6, "plastic recovery per 0.1 ms: {most_negative}");
+}

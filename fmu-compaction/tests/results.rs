@@ -60,6 +60,17 @@ fn generate() -> (String, Vec<(&'static str, Vec<StudyPoint>)>) {
     let dj = onset(&Variant::default(), Regime::DoubleJump, 0.80, 0.90, 6, 0.002, o).unwrap().unwrap();
     writeln!(t, "| double-jump onset eps, baseline | about 0.835 | {dj:.3} | {} |", pct(dj, 0.835)).unwrap();
 
+    writeln!(t, "\n### Phase rule: plastic-flow (default) vs the thesis's drum-velocity rule (`phase_rule = 1`)\n").unwrap();
+    writeln!(t, "| eps | regime | peak F_sTot, kN | max deflection, mm | plastic increment per cycle, mm | section 5.3 plastic, mm |").unwrap();
+    writeln!(t, "|---|---|---|---|---|---|").unwrap();
+    for eps in [0.34, 0.72, 0.87] {
+        let a = s(eps);
+        let mut p = baseline(eps).unwrap();
+        p.rule = PhaseRule::DrumVelocity;
+        let b = simulate_standalone(&p, 33.0, o).unwrap();
+        writeln!(t, "| {eps} | {} / {} | {:.1} / {:.1} | {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {:.2} |", regime_name(a.regime), regime_name(b.regime), a.peak_force / 1e3, b.peak_force / 1e3, a.max_depth * 1e3, b.max_depth * 1e3, a.plastic_per_cycle * 1e3, b.plastic_per_cycle * 1e3, a.residual_max * 1e3, b.residual_max * 1e3).unwrap();
+    }
+
     let mut studies = Vec::new();
     writeln!(t, "\n### Section 5.3 studies: regime boundaries in eps and plastic deformation\n").unwrap();
     writeln!(t, "Boundaries found by scanning eps and bisecting to 0.003. Probe columns: regime, plastic increment per cycle / section 5.3 residual (mm).\n").unwrap();
