@@ -67,11 +67,21 @@ pub struct EvaluationValues {
     pub eu_2002_44: EuValues,
 }
 
+/// ISO 2631-1 clause 6.3.3: ratios above which the basic method is to be supplemented.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+pub struct AdditionalMethods {
+    pub mtvv_ratio: f64,
+    pub vdv_ratio: f64,
+}
+
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct Iso2631 {
     pub filters: BTreeMap<String, FilterDef>,
     pub bands: BandTable,
     pub evaluation: EvaluationValues,
+    /// Only in this crate's file (the shared reference lacks it).
+    #[serde(default)]
+    pub additional_methods: Option<AdditionalMethods>,
 }
 
 /// The embedded data file as text (for tests comparing it with the shared reference).

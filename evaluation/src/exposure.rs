@@ -54,6 +54,18 @@ pub fn vdv_exposure(vdv_meas: f64, t_meas: f64, t_exp: f64) -> Result<f64> {
     Ok(vdv_meas * (t_exp / t_meas).powf(0.25))
 }
 
+/// Daily VDV for the directive: max_j k_j VDV_j (t_exp / t_meas)^(1/4), k = (1.4, 1.4, 1.0),
+/// from per-axis VDVs (x, y, z) measured over `t_meas` s.
+pub fn daily_vdv(vdv_axes: [f64; 3], t_meas: f64, t_exp: f64) -> Result<f64> {
+    let k = iso2631().evaluation.health_k;
+    let k = [k.x, k.y, k.z];
+    let mut worst: f64 = 0.0;
+    for (j, v) in vdv_axes.iter().enumerate() {
+        worst = worst.max(k[j] * vdv_exposure(*v, t_meas, t_exp)?);
+    }
+    Ok(worst)
+}
+
 /// Where a daily exposure stands against Directive 2002/44/EC Art. 3.2.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Verdict {

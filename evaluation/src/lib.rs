@@ -23,8 +23,8 @@ pub mod report;
 pub mod weighting;
 
 pub use bands::{Band, BandSpectrum, third_octave_bands};
-pub use exposure::{Exposure, Verdict, a8, a8_multi, eu_verdict_a8, eu_verdict_vdv, vdv_exposure};
-pub use metrics::{RunningRms, crest_factor, mtvv, peak, rms, running_rms, vdv, vibration_total_value};
+pub use exposure::{Exposure, Verdict, a8, a8_multi, daily_vdv, eu_verdict_a8, eu_verdict_vdv, vdv_exposure};
+pub use metrics::{BasicMethodCheck, RunningRms, basic_method_check, crest_factor, mtvv, peak, rms, running_rms, vdv, vibration_total_value};
 pub use psd::{Psd, rms_between, welch_psd};
 pub use weighting::{DigitalWeighting, FactorSource, Weighting};
 

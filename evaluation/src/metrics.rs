@@ -113,3 +113,31 @@ pub fn vibration_total_value(a: [f64; 3], k: [f64; 3]) -> Result<f64> {
     }
     Ok(a.iter().zip(&k).map(|(a, k)| (k * a).powi(2)).sum::<f64>().sqrt())
 }
+
+/// ISO 2631-1 clause 6.3.3: is the basic (rms) evaluation enough for this signal?
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BasicMethodCheck {
+    pub crest: f64,
+    /// MTVV / a_w (Eq 10)
+    pub mtvv_ratio: f64,
+    /// VDV / (a_w T^(1/4)) (Eq 11)
+    pub vdv_ratio: f64,
+    /// Crest factor <= 9 and both ratios within 1.5 and 1.75.
+    pub adequate: bool,
+}
+
+/// Checks a weighted signal of duration `t` (s) with its rms `a_w`, `mtvv`, `vdv` and crest factor.
+pub fn basic_method_check(a_w: f64, mtvv: f64, vdv: f64, crest: f64, t: f64) -> Result<BasicMethodCheck> {
+    if !(a_w.is_finite() && a_w > 0.0) {
+        return Err(invalid("a_w", a_w, "a finite rms > 0"));
+    }
+    if !(t.is_finite() && t > 0.0) {
+        return Err(invalid("t", t, "a finite duration > 0 s"));
+    }
+    let d = crate::data::iso2631();
+    let limits = d.additional_methods.ok_or_else(|| crate::Error::Data("[additional_methods] missing".into()))?;
+    let mtvv_ratio = mtvv / a_w;
+    let vdv_ratio = vdv / (a_w * t.powf(0.25));
+    let adequate = crest <= d.evaluation.crest_factor_basic_limit && mtvv_ratio <= limits.mtvv_ratio && vdv_ratio <= limits.vdv_ratio;
+    Ok(BasicMethodCheck { crest, mtvv_ratio, vdv_ratio, adequate })
+}

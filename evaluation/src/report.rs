@@ -4,7 +4,7 @@
 //! weighted signal's rms, MTVV, VDV and crest factor (ISO 2631-1 clause 6).
 
 use crate::bands::{BandSpectrum, third_octave_bands};
-use crate::metrics::{RunningRms, crest_factor, mtvv, rms, vdv};
+use crate::metrics::{BasicMethodCheck, RunningRms, basic_method_check, crest_factor, mtvv, rms, vdv};
 use crate::psd::{Psd, nperseg_for_resolution, rms_between, welch_psd};
 use crate::weighting::{FactorSource, Weighting};
 use crate::{Result, invalid};
@@ -43,6 +43,8 @@ pub struct TimeDomain {
     pub mtvv: f64,
     pub vdv: f64,
     pub crest: f64,
+    /// ISO 2631-1 clause 6.3.3 over the whole record.
+    pub check: BasicMethodCheck,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -70,7 +72,9 @@ pub fn evaluate_axis(x: &[f64], fs: f64, weighting: Weighting, config: &Config) 
     let a_w = weighting.weighted_rms(&bands, config.factors)?;
     let time_domain = if fs >= MIN_FS_TIME_DOMAIN {
         let y = weighting.filter(x, fs)?;
-        Some(TimeDomain { a_w: rms(&y)?, mtvv: mtvv(&y, fs, RunningRms::standard())?, vdv: vdv(&y, fs)?, crest: crest_factor(&y)? })
+        let (a_w, mtvv, vdv, crest) = (rms(&y)?, mtvv(&y, fs, RunningRms::standard())?, vdv(&y, fs)?, crest_factor(&y)?);
+        let check = basic_method_check(a_w, mtvv, vdv, crest, x.len() as f64 / fs)?;
+        Some(TimeDomain { a_w, mtvv, vdv, crest, check })
     } else {
         None
     };

@@ -62,8 +62,16 @@ fn sine_plus_shock() {
     assert!((mtvv(&x, FS, RunningRms::standard()).unwrap() / mtvv_expect - 1.0).abs() < 1e-9);
     let rms_expect = ((a * a / 2.0 * 10.0 + p * p * d / 2.0) / 12.0).sqrt();
     assert!((crest_factor(&x).unwrap() / (p / rms_expect) - 1.0).abs() < 1e-9);
-    // The shock pushes the crest factor past the basic method's limit of 9.
+    // The shock pushes the crest factor past the basic method's limit of 9 and MTVV / a_w past 1.5.
     assert!(crest_factor(&x).unwrap() > evaluation::data::iso2631().evaluation.crest_factor_basic_limit);
+    let check = evaluation::basic_method_check(rms_expect, mtvv_expect, vdv_expect, p / rms_expect, 12.0).unwrap();
+    assert!(!check.adequate);
+    assert!((check.mtvv_ratio - mtvv_expect / rms_expect).abs() < 1e-12 && check.mtvv_ratio > 1.5);
+    // A pure sine: MTVV/a_w = 1, VDV/(a_w T^1/4) = (3/8)^(1/4) sqrt 2 = 1.107: adequate.
+    let s = sine(1.0, 2.0, 10.0);
+    let a = rms(&s).unwrap();
+    let c = evaluation::basic_method_check(a, mtvv(&s, FS, RunningRms::standard()).unwrap(), vdv(&s, FS).unwrap(), crest_factor(&s).unwrap(), 10.0).unwrap();
+    assert!(c.adequate && (c.vdv_ratio - (3.0f64 / 8.0).powf(0.25) * 2f64.sqrt()).abs() < 1e-9);
 }
 
 #[test]
@@ -87,6 +95,9 @@ fn total_value_and_daily_exposure() {
     // VDV scales with the fourth root of time: 16 x the time doubles it.
     assert!((vdv_exposure(5.0, 1800.0, 16.0 * 1800.0).unwrap() - 10.0).abs() < 1e-12);
     assert_eq!(eu_verdict_vdv(10.0).unwrap(), Verdict::ActionExceeded);
+    // Daily VDV: largest of 1.4 VDV_x, 1.4 VDV_y, VDV_z, each scaled to the exposure time.
+    let d = evaluation::exposure::daily_vdv([5.0, 1.0, 6.0], 1800.0, 16.0 * 1800.0).unwrap();
+    assert!((d - 14.0).abs() < 1e-12);
     assert_eq!(eu_verdict_vdv(21.5).unwrap(), Verdict::LimitExceeded);
 }
 
