@@ -4,7 +4,7 @@
 //! resolution of 0.125 Hz; [`welch_psd`] does the same: periodic Hann window, segment mean
 //! removed, one-sided density in (unit)^2/Hz, segments averaged.
 
-use crate::{Error, Result, check_fs, check_signal, invalid};
+use crate::{Result, check_fs, check_signal, invalid};
 use rustfft::{FftPlanner, num_complex::Complex};
 
 /// A one-sided PSD on the uniform grid `f[k] = k * df`, k = 0..=nperseg/2.
@@ -78,9 +78,6 @@ pub fn welch_psd(x: &[f64], fs: f64, nperseg: usize, overlap: f64) -> Result<Psd
     }
     check_signal("x", x, nperseg)?;
     let step = ((1.0 - overlap) * nperseg as f64).round().max(1.0) as usize;
-    if step > nperseg {
-        return Err(Error::InvalidArgument { name: "overlap", value: overlap.to_string(), allowed: "a fraction in [0, 1)".into() });
-    }
     // Periodic Hann: w_n = sin^2(pi n / N), the DFT-even form used for spectral analysis.
     let window: Vec<f64> = (0..nperseg).map(|n| (std::f64::consts::PI * n as f64 / nperseg as f64).sin().powi(2)).collect();
     let w2: f64 = window.iter().map(|w| w * w).sum();

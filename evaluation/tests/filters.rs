@@ -67,3 +67,18 @@ fn too_low_sampling_rate_is_refused() {
     assert!(e.contains("fs") && e.contains("200"), "{e}");
     assert!(Weighting::Wk.digital(f64::NAN).is_err());
 }
+
+/// Digital filters at 1 kHz against ISO 2631-1 Tables 3/4 at the nominal centres 0.5..80 Hz:
+/// within the table's rounding (0.5 %) plus the filter's 1.5 %.
+#[test]
+fn digital_matches_band_tables_at_1khz() {
+    let t = &evaluation::data::iso2631().bands;
+    for w in [Weighting::Wk, Weighting::Wd, Weighting::We] {
+        let d = w.digital(1000.0).unwrap();
+        for f in &t.f_nominal {
+            let table = w.table_factor(*f).unwrap();
+            let e = (d.response(*f).norm() / table - 1.0).abs();
+            assert!(e < 0.02, "{} at {f} Hz: digital {} vs table {table}", w.name(), d.response(*f).norm());
+        }
+    }
+}
