@@ -15,3 +15,4 @@ pub mod record;
 pub mod source;
 pub mod system;
 pub mod run;
+pub mod study;

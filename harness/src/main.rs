@@ -43,6 +43,21 @@ enum Command {
         /// The system description (TOML)
         system: PathBuf,
     },
+    /// Convergence study: run the system at several communication steps and compare the rms
+    /// (about the mean) and peak of every recorded variable with the finest step's.
+    Study {
+        /// The system description (TOML)
+        system: PathBuf,
+        /// Communication steps to try (s), comma separated
+        #[arg(long, value_delimiter = ',', default_value = "4e-3,2e-3,1e-3,5e-4,2.5e-4")]
+        steps: Vec<f64>,
+        /// Relative deviation from the finest step accepted for the recommended step
+        #[arg(long, default_value_t = 0.01)]
+        tolerance: f64,
+        /// Override an instance parameter or a signal key (as for `run`). Repeatable.
+        #[arg(long = "set", value_name = "COMPONENT.KEY=VALUE")]
+        sets: Vec<String>,
+    },
     /// Run a system: writes the results CSV (FMPy-compatible) and a summary (TOML).
     Run {
         /// The system description (TOML)
@@ -60,6 +75,10 @@ enum Command {
         /// Override experiment.algorithm
         #[arg(long, value_enum)]
         algorithm: Option<AlgorithmArg>,
+        /// Override an instance parameter or a signal key: --set ride.dof=12,
+        /// --set seat.configuration=2, --set terrain.profile=iso-C. Repeatable.
+        #[arg(long = "set", value_name = "COMPONENT.KEY=VALUE")]
+        sets: Vec<String>,
         /// No progress bar
         #[arg(long, short)]
         quiet: bool,
@@ -102,9 +121,19 @@ fn run(cli: Cli) -> harness::Result<()> {
                 sys.experiment.step
             );
         }
-        Command::Run { system, out, step, stop, algorithm, quiet } => {
+        Command::Study { system, steps, tolerance, sets } => {
             let text = std::fs::read_to_string(&system).map_err(|e| harness::Error::Io { path: system.clone(), source: e })?;
-            let mut sys = harness::system::System::parse(&text, &system)?;
+            let sys = harness::system::System::parse_with(&text, &system, &sets)?;
+            let rows = harness::study::run(&sys, &steps)?;
+            print!("{}", harness::study::table(&rows));
+            match harness::study::choose(&rows, tolerance) {
+                Some(h) => println!("largest step within {tolerance} of the finest: {h:e} s"),
+                None => println!("no step is within {tolerance} of the finest: try finer steps"),
+            }
+        }
+        Command::Run { system, out, step, stop, algorithm, sets, quiet } => {
+            let text = std::fs::read_to_string(&system).map_err(|e| harness::Error::Io { path: system.clone(), source: e })?;
+            let mut sys = harness::system::System::parse_with(&text, &system, &sets)?;
             if let Some(h) = step {
                 sys.experiment.step = h;
             }

@@ -171,7 +171,36 @@ impl System {
     }
 
     pub fn parse(text: &str, path: &Path) -> Result<System> {
-        let mut sys: System = toml::from_str(text).map_err(|e| Error::System { file: path.to_path_buf(), problem: format!("{e}") })?;
+        Self::parse_with(text, path, &[])
+    }
+
+    /// Parses with overrides `component.key=value` (an instance parameter, or a key of a signal
+    /// such as `terrain.speed_kmh=6`); the value is read as TOML (`4`, `1.5`, `true`, `"iso-C"`,
+    /// or a bare word taken as a string).
+    pub fn parse_with(text: &str, path: &Path, sets: &[String]) -> Result<System> {
+        let err = |problem: String| Error::System { file: path.to_path_buf(), problem };
+        let mut doc: toml::Table = toml::from_str(text).map_err(|e| err(format!("{e}")))?;
+        for set in sets {
+            let (key, value) = set.split_once('=').ok_or_else(|| err(format!("--set {set}: expected component.key=value")))?;
+            let (comp, name) = key.trim().split_once('.').ok_or_else(|| err(format!("--set {set}: expected component.key=value")))?;
+            let value: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
+                Ok(mut t) => t.remove("v").expect("parsed above"),
+                Err(_) => toml::Value::String(value.trim().to_string()),
+            };
+            let in_table = |doc: &toml::Table, section: &str| doc.get(section).and_then(|t| t.as_table()).is_some_and(|t| t.contains_key(comp));
+            let target = if in_table(&doc, "instances") {
+                doc.get_mut("instances").and_then(|t| t.get_mut(comp)).and_then(|t| t.as_table_mut()).map(|t| {
+                    t.entry("parameters").or_insert_with(|| toml::Value::Table(Default::default()))
+                })
+            } else if in_table(&doc, "signals") {
+                doc.get_mut("signals").and_then(|t| t.get_mut(comp))
+            } else {
+                None
+            };
+            let table = target.and_then(|t| t.as_table_mut()).ok_or_else(|| err(format!("--set {set}: no instance or signal named '{comp}'")))?;
+            table.insert(name.to_string(), value);
+        }
+        let mut sys: System = doc.try_into().map_err(|e: toml::de::Error| err(format!("{e}")))?;
         sys.file = path.to_path_buf();
         let base = path.parent().unwrap_or(Path::new("."));
         for spec in sys.instances.values_mut() {

@@ -38,13 +38,20 @@ fn scratch() -> &'static Path {
 
 /// Builds tests/data/<name>.py with pythonfmu (once per process) and returns the .fmu path.
 pub fn pythonfmu(name: &str) -> PathBuf {
+    pythonfmu_at(&data(&format!("{name}.py")))
+}
+
+/// Builds a pythonfmu script (once per process) and returns the .fmu path.
+pub fn pythonfmu_at(script: &Path) -> PathBuf {
+    let name = script.file_stem().unwrap().to_string_lossy().into_owned();
+    let name = name.as_str();
     static BUILT: Mutex<Vec<String>> = Mutex::new(Vec::new());
     let mut built = BUILT.lock().unwrap_or_else(|e| e.into_inner());
     let out = scratch().join(format!("{name}.fmu"));
     if !built.iter().any(|b| b == name) {
         let o = Command::new(python())
             .args(["-m", "pythonfmu", "build", "-f"])
-            .arg(data(&format!("{name}.py")))
+            .arg(script)
             .arg("-d")
             .arg(scratch())
             .output()

@@ -1,0 +1,44 @@
+//! The shipped scenario files parse, name the packaged FMUs, and their overrides work.
+
+use harness::system::System;
+use std::path::{Path, PathBuf};
+
+fn scenarios() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|e| e == "toml")).collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn every_scenario_parses_and_names_packaged_fmus() {
+    let all = scenarios();
+    let names: Vec<String> = all.iter().map(|p| p.file_stem().unwrap().to_string_lossy().into_owned()).collect();
+    for expected in ["transit", "transit-supplier-seat", "obstacle-6kmh", "obstacle-10kmh", "compaction"] {
+        assert!(names.iter().any(|n| n == expected), "scenario {expected}.toml is shipped ({names:?})");
+    }
+    for p in &all {
+        let sys = System::load(p).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!sys.instances.is_empty(), "{}", p.display());
+        for (name, inst) in &sys.instances {
+            let rel = inst.fmu.strip_prefix(p.parent().unwrap()).unwrap();
+            assert!(rel.starts_with("../../target/fmu"), "{}: instance {name} uses {} (the packaged FMUs are in target/fmu)", p.display(), rel.display());
+        }
+        assert!(sys.experiment.step > 0.0 && sys.steps() > 0);
+    }
+}
+
+#[test]
+fn overrides_reach_parameters_and_signals() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/transit.toml");
+    let text = std::fs::read_to_string(&p).unwrap();
+    let sys = System::parse_with(&text, &p, &["ride.dof=12".into(), "terrain.profile=iso-C".into(), "seat.f_ns=1.5".into()]).unwrap();
+    assert_eq!(sys.instances["ride"].parameters["dof"].as_integer(), Some(12));
+    assert_eq!(sys.instances["seat"].parameters["f_ns"].as_float(), Some(1.5));
+    match &sys.signals["terrain"] {
+        harness::source::SignalSpec::Terrain(t) => assert_eq!(t.profile, "iso-C"),
+        other => panic!("{other:?}"),
+    }
+    let e = System::parse_with(&text, &p, &["cab.k=1".into()]).err().unwrap().to_string();
+    assert!(e.contains("no instance or signal named 'cab'"), "{e}");
+}
