@@ -47,6 +47,15 @@ impl Plank {
         }
     }
 
+    /// Curvature d2z/dx2 at x (1/m); steps at the ends of each ramp.
+    pub fn curvature(&self, x: f64) -> f64 {
+        let ramp = |centre: f64| {
+            let s = (x - centre) / self.edge + 0.5;
+            if s <= 0.0 || s >= 1.0 { 0.0 } else { self.height * 0.5 * PI * PI * (PI * s).cos() / (self.edge * self.edge) }
+        };
+        ramp(self.position) - ramp(self.position + self.length)
+    }
+
     /// Elevation z (m) and slope dz/dx at x.
     pub fn at(&self, x: f64) -> (f64, f64) {
         let (up, dup) = self.ramp(x, self.position);

@@ -141,15 +141,25 @@ impl RandomProfile {
         &self.z
     }
 
-    /// Elevation z (m) and slope dz/dx at x (m); periodic with `band.length`.
-    pub fn at(&self, x: f64) -> (f64, f64) {
+    /// The grid cell of x: values and scaled slopes at its ends and the local coordinate t in [0, 1).
+    fn cell(&self, x: f64) -> (f64, f64, f64, f64, f64) {
         let n = self.z.len();
         let u = x.rem_euclid(self.band.length) / self.dx;
         let j = (u.floor() as usize).min(n - 1);
-        let t = u - j as f64;
         let j1 = (j + 1) % n;
-        let (z0, z1) = (self.z[j], self.z[j1]);
-        let (m0, m1) = (self.slope[j] * self.dx, self.slope[j1] * self.dx);
+        (self.z[j], self.z[j1], self.slope[j] * self.dx, self.slope[j1] * self.dx, u - j as f64)
+    }
+
+    /// Curvature d2z/dx2 of the interpolant at x (1/m): piecewise linear, the derivative of
+    /// the slope returned by [`RandomProfile::at`].
+    pub fn curvature(&self, x: f64) -> f64 {
+        let (z0, z1, m0, m1, t) = self.cell(x);
+        ((12.0 * t - 6.0) * z0 + (6.0 * t - 4.0) * m0 + (6.0 - 12.0 * t) * z1 + (6.0 * t - 2.0) * m1) / (self.dx * self.dx)
+    }
+
+    /// Elevation z (m) and slope dz/dx at x (m); periodic with `band.length`.
+    pub fn at(&self, x: f64) -> (f64, f64) {
+        let (z0, z1, m0, m1, t) = self.cell(x);
         let (t2, t3) = (t * t, t * t * t);
         let z = (2.0 * t3 - 3.0 * t2 + 1.0) * z0 + (t3 - 2.0 * t2 + t) * m0 + (-2.0 * t3 + 3.0 * t2) * z1 + (t3 - t2) * m1;
         let dz = ((6.0 * t2 - 6.0 * t) * z0 + (3.0 * t2 - 4.0 * t + 1.0) * m0 + (-6.0 * t2 + 6.0 * t) * z1 + (3.0 * t2 - 2.0 * t) * m1) / self.dx;

@@ -25,6 +25,15 @@ impl Surface {
             Surface::Plank(p) => p.at(x),
         }
     }
+
+    /// Curvature d2z/dx2 at x (1/m).
+    pub fn curvature(&self, x: f64) -> f64 {
+        match self {
+            Surface::Flat => 0.0,
+            Surface::Random(p) => p.curvature(x),
+            Surface::Plank(p) => p.curvature(x),
+        }
+    }
 }
 
 /// Inputs to the ride model at one instant: drum (front) and rear tires (m, m/s, up positive).
@@ -74,6 +83,14 @@ impl Terrain {
         let (zf, sf) = self.surface.at(xf);
         let (zr, sr) = self.surface.at(xf - self.wheelbase);
         TerrainInputs { front_z: zf, front_v: self.speed * sf, rear_z: zr, rear_v: self.speed * sr }
+    }
+
+    /// Vertical accelerations [front, rear] at time t: v^2 d2z/dx2, the time derivative of the
+    /// rates in [`Terrain::inputs`] (for input extrapolation by a master).
+    pub fn accelerations(&self, t: f64) -> [f64; 2] {
+        let xf = self.front_x(t);
+        let v2 = self.speed * self.speed;
+        [v2 * self.surface.curvature(xf), v2 * self.surface.curvature(xf - self.wheelbase)]
     }
 
     /// The inputs sampled at fs from t = 0 for `n` samples (harness convenience).

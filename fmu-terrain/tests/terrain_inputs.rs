@@ -112,3 +112,24 @@ fn front_rear_sum_shows_wheelbase_filtering() {
     let k = (notch / psd.df).round() as usize;
     assert!(psd.s[k] < 0.05 * 4.0 * spec.temporal_density_hz(notch, v), "notch holds {}", psd.s[k]);
 }
+
+/// Accelerations are the time derivatives of the rates: one-sided differences (h = 1e-6 s;
+/// the interpolant's curvature steps at grid points, so one side of the point may straddle a
+/// step; the other must match), for the random profile and the plank ramps.
+#[test]
+fn accelerations_are_derivatives_of_rates() {
+    let h = 1e-6;
+    let plank = Terrain::new(Surface::Plank(Plank::thesis()), 10.0 / 3.6, 2.9, 4.9).unwrap();
+    for t in [random_terrain(4.0, 2.9), plank] {
+        let amax = (0..20_000).map(|k| t.accelerations(k as f64 * 1e-4)[0].abs()).fold(0.0, f64::max);
+        assert!(amax > 0.0);
+        for k in 0..500 {
+            let time = 0.0013 + k as f64 * 0.00371;
+            let (now, ahead, behind) = (t.inputs(time), t.inputs(time + h), t.inputs(time - h));
+            let a = t.accelerations(time);
+            let fits = |a: f64, v0: f64, vp: f64, vm: f64| ((vp - v0) / h - a).abs() < 1e-3 * amax || ((v0 - vm) / h - a).abs() < 1e-3 * amax;
+            assert!(fits(a[0], now.front_v, ahead.front_v, behind.front_v), "front at {time}: {a:?}");
+            assert!(fits(a[1], now.rear_v, ahead.rear_v, behind.rear_v), "rear at {time}: {a:?}");
+        }
+    }
+}
