@@ -72,6 +72,9 @@ pub struct Cycle {
     pub landings: u32,
     /// Number of phase switches in the cycle (2 in continuous contact, 3 with one lift-off).
     pub switches: u32,
+    /// Lowest and highest drum elevation y_d in the cycle (located turning points), m.
+    pub y_min: f64,
+    pub y_max: f64,
     /// Time in contact, s.
     pub contact_time: f64,
     /// Plastic deformation added in this cycle, m.
@@ -88,7 +91,7 @@ pub struct Cycle {
 
 impl Cycle {
     fn new() -> Self {
-        Cycle { t_end: 0.0, peak_force: 0.0, liftoffs: 0, landings: 0, switches: 0, contact_time: 0.0, dp: 0.0, max_depth: f64::NEG_INFINITY, residual: None }
+        Cycle { t_end: 0.0, peak_force: 0.0, liftoffs: 0, landings: 0, switches: 0, y_min: f64::INFINITY, y_max: f64::NEG_INFINITY, contact_time: 0.0, dp: 0.0, max_depth: f64::NEG_INFINITY, residual: None }
     }
 }
 
@@ -122,9 +125,10 @@ pub struct Engine {
     p_cycle_start: f64,
     /// Plastic deformation at the start of the current (or last) loading phase, m.
     p_load_start: f64,
-    /// Ground-following reference (positive down), m, and its rate, m/s: the mean plastic sinkage of the
-    /// last completed cycle, integrated. Outputs relative to it keep a coupled vehicle model from sinking
-    /// with the stationary 1-D soil (see fmu.rs).
+    /// Ground-following reference elevation (positive up), m, and its rate, m/s: a continuous piecewise-
+    /// linear line that, at the end of each cycle, is aimed at where the centre of the drum's oscillation
+    /// range will be one cycle later if it keeps sinking at the plastic rate of that cycle. Outputs
+    /// relative to it keep a coupled vehicle model from sinking with the stationary 1-D soil (fmu.rs).
     pub ground: f64,
     pub ground_rate: f64,
     cycle_start_t: f64,
@@ -360,6 +364,8 @@ impl Engine {
         if x[F] > self.current.peak_force {
             self.current.peak_force = x[F];
         }
+        self.current.y_min = self.current.y_min.min(x[YD]);
+        self.current.y_max = self.current.y_max.max(x[YD]);
     }
 
     /// Advances by `h` with the inputs held. Errors name the cause; the state is then unchanged.
@@ -530,8 +536,10 @@ impl Engine {
         c.t_end = self.t;
         c.dp = self.x[P] - self.p_cycle_start;
         let dur = self.t - self.cycle_start_t;
-        if dur > 0.0 {
-            self.ground_rate = c.dp / dur;
+        if dur > 0.0 && c.y_max >= c.y_min {
+            // Centre of this cycle's range (at mid-cycle), carried 1.5 cycles on at the sinking rate.
+            let target = 0.5 * (c.y_min + c.y_max) - c.dp / dur * 1.5 * dur;
+            self.ground_rate = (target - self.ground) / dur;
         }
         self.cycle_start_t = self.t;
         if self.cycles.len() == MAX_CYCLES {

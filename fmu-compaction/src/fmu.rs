@@ -37,7 +37,7 @@ pub struct CompactionFmu {
     pub numerics: crate::params::Numerics,
     /// 0 plastic-flow phase rule (default), 1 the thesis's drum-velocity rule.
     pub phase_rule: i32,
-    /// Report drum.z, drum.v relative to the ground sinking at the plastic rate of the last cycle.
+    /// Report drum.z, drum.v relative to the ground line that follows the mean plastic sinkage.
     pub ground_following: bool,
     /// Inputs.
     pub f_v_in: f64,
@@ -98,8 +98,8 @@ impl CompactionFmu {
         let (gz, gv) = if self.ground_following { (e.ground, e.ground_rate) } else { (0.0, 0.0) };
         let w = 2.0 * std::f64::consts::PI * e.f_v;
         self.out = Outputs {
-            z: e.x[YD] + gz,
-            v: e.x[VD] + gv,
+            z: e.x[YD] - gz,
+            v: e.x[VD] - gv,
             a: e.accel(),
             mount_force: e.mount_force_total(),
             vib_force: -e.params.machine.eccentric_moment * w * w * e.phi.sin(),
@@ -145,7 +145,7 @@ impl Model for CompactionFmu {
             V::parameter("vibrator.eccentric_moment", "Eccentric moment m_v e (5.7 kg m, section 4.6)", |m| m.machine.eccentric_moment, |m, v| m.machine.eccentric_moment = v).unit("kg.m").range(0.0, 100.0),
             V::parameter("g", "Gravitational acceleration", |m| m.machine.g, |m, v| m.machine.g = v).unit("m/s2").range(9.0, 10.5),
             V::integer_parameter("phase_rule", "0 = plastic-flow rule (loading while p' >= 0; default, see documentation), 1 = the thesis's literal rule (loading while the drum moves down), for comparison", |m| m.phase_rule, |m, v| m.phase_rule = v).range(0.0, 1.0),
-            V::boolean_parameter("drum.ground_following", "true: drum.z, drum.v relative to a ground level that sinks at the mean plastic rate of the last vibrator cycle (a rolling drum leaves its plastic set behind); false: relative to the initial static equilibrium", |m| m.ground_following, |m, v| m.ground_following = v),
+            V::boolean_parameter("drum.ground_following", "true: drum.z, drum.v relative to a ground line following the drum's mean sinkage (a rolling drum leaves its plastic set behind; the oscillation is kept in full); false: relative to the initial static equilibrium", |m| m.ground_following, |m, v| m.ground_following = v),
             V::parameter("numerics.samples_per_cycle", "Event-detection samples per vibrator cycle (solver resolution, not physics)", |m| m.numerics.samples_per_cycle, |m, v| m.numerics.samples_per_cycle = v).range(8.0, 1e5),
             V::parameter("numerics.event_tolerance", "Event-time tolerance as a fraction of the vibrator period", |m| m.numerics.event_tolerance, |m, v| m.numerics.event_tolerance = v).range(1e-15, 1e-3),
             V::calculated_parameter("soil.delta_stat", "Static soil deflection m_1 g / k_s* (Eq 2.25)", |m| m.engine.params.delta_stat()).unit("m"),

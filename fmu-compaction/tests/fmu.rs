@@ -195,3 +195,30 @@ fn state_round_trips_through_serialization() {
     assert_eq!(real(&m, "soil.force"), real(&copy, "soil.force"));
     assert_eq!(real(&m, "drum.z"), real(&copy, "drum.z"));
 }
+
+#[test]
+fn ground_following_keeps_drum_z_centred_while_the_soil_sinks() {
+    // Soft soil: the stationary drum sinks 5.2 mm per cycle (0.35 m in 2 s). With ground following the
+    // reported drum.z stays centred on 0 within 15% of its oscillation range over the last 16 cycles.
+    let mut a = M::default();
+    set_real(&mut a, "eps", 0.34);
+    let mut b = a.clone();
+    set_real(&mut b, "drum.ground_following", 0.0);
+    let h = 1e-4;
+    a.initialize(0.0).unwrap();
+    b.initialize(0.0).unwrap();
+    let (mut zs, mut zb_end) = (Vec::new(), 0.0);
+    for i in 0..21000 {
+        a.do_step(i as f64 * h, h).unwrap();
+        b.do_step(i as f64 * h, h).unwrap();
+        if i >= 21000 - 4848 {
+            zs.push(real(&a, "drum.z"));
+        }
+        zb_end = real(&b, "drum.z");
+    }
+    let (lo, hi) = zs.iter().fold((f64::MAX, f64::MIN), |(l, u), &z| (l.min(z), u.max(z)));
+    let mean = zs.iter().sum::<f64>() / zs.len() as f64;
+    assert!(mean.abs() < 0.15 * (hi - lo), "mean {mean}, range {lo}..{hi}");
+    assert!(hi - lo < 0.02, "range {}", hi - lo);
+    assert!(zb_end < -0.2, "without ground following the drum sinks: {zb_end}");
+}
