@@ -7,8 +7,10 @@ use harness::system::System;
 use std::path::{Path, PathBuf};
 
 fn write_system(name: &str, toml: &str) -> PathBuf {
-    let dir = tempfile::tempdir().unwrap().keep();
-    let p = dir.join(format!("{name}.toml"));
+    // Unique per call: tests run in parallel.
+    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let p = scratch().join(format!("{name}-{n}.toml"));
     std::fs::write(&p, toml).unwrap();
     p
 }
@@ -197,7 +199,7 @@ fn connections_are_checked_against_the_model_descriptions() {
     let o = oscillator();
     let head = format!("[experiment]\nstop = 1.0\nstep = 0.01\n[instances.a]\nfmu = \"{0}\"\n[instances.b]\nfmu = \"{0}\"\n", o.display());
     let e = check_err(&format!("{head}[[connections]]\nfrom = \"a.mass.v\"\nto = \"b.base.z\"\n"));
-    assert!(e.contains("unit mismatch") && e.contains("m/s") && e.contains("'b.base.z' is in m") && e.contains("bad.toml"), "{e}");
+    assert!(e.contains("unit mismatch") && e.contains("m/s") && e.contains("'b.base.z' is in m") && e.contains("bad-"), "{e}");
     let e = check_err(&format!("{head}[[connections]]\nfrom = \"a.mass.z\"\nto = \"b.mass.z\"\n"));
     assert!(e.contains("'b.mass.z' has causality output") && e.contains("must end at an input"), "{e}");
     let e = check_err(&format!("{head}[[connections]]\nfrom = \"a.base.z\"\nto = \"b.base.z\"\n"));

@@ -30,10 +30,15 @@ pub fn python() -> String {
     panic!("no Python with pythonfmu found: run `bash scripts/setup.sh` (creates .venv) or set HARNESS_PYTHON to a python that has pythonfmu and fmpy");
 }
 
-/// The directory where this test process keeps built FMUs.
-fn scratch() -> &'static Path {
-    static DIR: OnceLock<tempfile::TempDir> = OnceLock::new();
-    DIR.get_or_init(|| tempfile::tempdir().expect("temporary directory")).path()
+/// The directory where the tests keep built FMUs and system files (under target/, rebuilt
+/// once per test process).
+pub fn scratch() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("harness-fixtures");
+        std::fs::create_dir_all(&d).expect("creating the fixture directory");
+        d
+    })
 }
 
 /// Builds tests/data/<name>.py with pythonfmu (once per process) and returns the .fmu path.
@@ -116,12 +121,13 @@ pub fn c_library(source: &str, defines: &[&str], out_name: &str) -> PathBuf {
 
 /// An FMU archive made of a model description and a compiled library.
 pub fn c_fmu(name: &str, xml: &str, library: &Path, model_identifier: &str) -> PathBuf {
-    static LOCK: Mutex<()> = Mutex::new(());
-    let _guard = LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    static BUILT: Mutex<Vec<String>> = Mutex::new(Vec::new());
+    let mut built = BUILT.lock().unwrap_or_else(|e| e.into_inner());
     let done = scratch().join(format!("{name}.fmu"));
-    if done.is_file() {
+    if built.iter().any(|b| b == name) {
         return done;
     }
+    built.push(name.to_string());
     let lib = std::fs::read(library).unwrap();
     let so = format!("binaries/linux64/{model_identifier}.so");
     zip_file(&format!("{name}.fmu"), &[("modelDescription.xml", xml.as_bytes()), (&so, &lib)], &[])
