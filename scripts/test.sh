@@ -5,4 +5,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cargo xtask fmu
-cargo test --release --workspace
+cargo test --release --workspace --no-fail-fast
