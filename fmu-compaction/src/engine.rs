@@ -19,6 +19,7 @@
 //!   (lift-off) -> H, or when F starts to grow again (F' = 0 upward) -> L.
 //! - Hop H: no contact, F = 0; the soil recovers elastically (c_se s' + k_se s = 0). Ends when the drum
 //!   reaches the soil surface -> L.
+//!
 //! With this rule F, p, s, y, v are continuous at every switch and each switch variable crosses zero with
 //! a nonzero rate, so there is no chattering.
 

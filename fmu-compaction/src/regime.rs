@@ -29,8 +29,8 @@ fn features(c: &Cycle, f_cent: f64, period: f64) -> [f64; 3] {
 fn lag_distance(q: &[[f64; 3]], lag: usize) -> f64 {
     let mut d: f64 = 0.0;
     for k in lag..q.len() {
-        for j in 0..3 {
-            d = d.max((q[k][j] - q[k - lag][j]).abs());
+        for (a, b) in q[k].iter().zip(&q[k - lag]) {
+            d = d.max((a - b).abs());
         }
     }
     d

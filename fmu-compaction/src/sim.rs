@@ -71,7 +71,7 @@ pub fn simulate_standalone(params: &Params, f_v: f64, opts: SimOptions) -> Resul
 }
 
 pub fn simulate(params: &Params, mode: Mode, f_v: f64, opts: SimOptions) -> Result<Summary, String> {
-    if opts.window < WINDOW || opts.window % 2 != 0 {
+    if opts.window < WINDOW || !opts.window.is_multiple_of(2) {
         return Err(format!("window = {} cycles must be even and >= {WINDOW}", opts.window));
     }
     let mut e = Engine::new(*params, mode, f_v, 0.0)?;

@@ -179,7 +179,7 @@ fn bad_parameters_are_refused_with_their_name() {
         Err(StepError::Discard(s)) => assert!(s.contains("vibrator.frequency"), "{s}"),
         other => panic!("{other:?}"),
     }
-    assert!(matches!(m.do_step(0.0, f64::NAN), Err(_)));
+    assert!(m.do_step(0.0, f64::NAN).is_err());
 }
 
 #[test]
