@@ -23,9 +23,49 @@ use crate::system::{Algorithm, Endpoint, Resolved, System, Value};
 const GUARD_WINDOW: usize = 10;
 /// A window whose mean square exceeds the previous one by this factor counts as growth...
 const GUARD_RATIO: f64 = 2.0;
-/// ...and this many growing windows in a row is divergence (amplitude x16 in 80 steps): a
-/// physical response that starts from rest grows like t, not geometrically.
+/// ...and this many growing windows in a row is divergence (amplitude x16 in 80 steps).
 const GUARD_COUNT: u32 = 8;
+/// ...provided the growth is not slowing down: the later half of those windows must grow at
+/// least this fraction (in log) of the earlier half (see `Growth::window`).
+const GUARD_STEADY: f64 = 0.9;
+
+/// Detects sustained geometric growth from the mean squares of consecutive windows.
+#[derive(Debug, Clone, Default)]
+struct Growth {
+    prev_ms: f64,
+    /// The last GUARD_COUNT window ratios (ring buffer, `next` is the oldest).
+    ratios: [f64; GUARD_COUNT as usize],
+    next: usize,
+    filled: usize,
+}
+
+impl Growth {
+    /// Feeds one window's mean square; `Some(amplitude growth)` when divergence is detected:
+    /// every one of the last GUARD_COUNT windows grew by more than GUARD_RATIO, and the growth
+    /// is not slowing down (the later half's mean log-ratio is at least GUARD_STEADY of the
+    /// earlier half's). Geometric growth keeps its ratio; a response starting from rest grows
+    /// like a power of t, whose window ratios ((j+1)/j)^p fall steadily.
+    fn window(&mut self, ms: f64) -> Option<f64> {
+        let ratio = if self.prev_ms > f64::MIN_POSITIVE { ms / self.prev_ms } else { 0.0 };
+        self.prev_ms = ms;
+        if !(ratio > GUARD_RATIO) {
+            self.filled = 0;
+            return None;
+        }
+        let n = GUARD_COUNT as usize;
+        self.ratios[self.next] = ratio;
+        self.next = (self.next + 1) % n;
+        self.filled = (self.filled + 1).min(n);
+        if self.filled < n {
+            return None;
+        }
+        // Oldest first.
+        let log = |i: usize| self.ratios[(self.next + i) % n].ln();
+        let early: f64 = (0..n / 2).map(log).sum();
+        let late: f64 = (n / 2..n).map(log).sum();
+        (late >= GUARD_STEADY * early).then(|| (0.5 * (early + late)).exp())
+    }
+}
 
 /// Reads from one instance into slots, by type.
 #[derive(Default)]
@@ -94,8 +134,7 @@ pub struct Master {
     /// Guarded Real slots that feed connections, with the label of a connection each feeds.
     guarded: Vec<(usize, String)>,
     guard_sum: Vec<f64>,
-    guard_prev: Vec<f64>,
-    guard_count: Vec<u32>,
+    guard: Vec<Growth>,
     pub warnings: Vec<String>,
     verbose: Vec<bool>,
 }
@@ -268,8 +307,7 @@ impl Master {
             record_every,
             guarded,
             guard_sum: vec![0.0; ng],
-            guard_prev: vec![0.0; ng],
-            guard_count: vec![0; ng],
+            guard: vec![Growth::default(); ng],
             warnings,
             verbose,
         })
@@ -451,14 +489,8 @@ impl Master {
         if (k + 1) % GUARD_WINDOW == 0 {
             for g in 0..self.guarded.len() {
                 let ms = self.guard_sum[g] / GUARD_WINDOW as f64;
-                let prev = self.guard_prev[g];
-                if prev > f64::MIN_POSITIVE && ms > GUARD_RATIO * prev {
-                    self.guard_count[g] += 1;
-                } else {
-                    self.guard_count[g] = 0;
-                }
-                if self.guard_count[g] >= GUARD_COUNT {
-                    let growth = (ms / prev).sqrt().powi(GUARD_COUNT as i32);
+                self.guard_sum[g] = 0.0;
+                if let Some(growth) = self.guard[g].window(ms) {
                     return Err(Error::Simulation(format!(
                         "the coupling diverges at t = {t} s: the rms of connection {} grew {growth:.0}-fold over the last {} steps; try a smaller communication step (e.g. {:e} s instead of {:e} s) or another algorithm/order",
                         self.guarded[g].1,
@@ -467,8 +499,6 @@ impl Master {
                         self.step
                     )));
                 }
-                self.guard_prev[g] = ms;
-                self.guard_sum[g] = 0.0;
             }
         }
         Ok(())
@@ -539,5 +569,41 @@ impl Master {
             inst.terminate()?;
         }
         Ok(rec)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Feeds a sampled signal through the window logic; the window index where it trips.
+    fn trips(signal: impl Fn(usize) -> f64, steps: usize) -> Option<usize> {
+        let mut g = Growth::default();
+        let mut sum = 0.0;
+        for k in 0..steps {
+            sum += signal(k).powi(2);
+            if (k + 1) % GUARD_WINDOW == 0 {
+                if g.window(sum / GUARD_WINDOW as f64).is_some() {
+                    return Some(k);
+                }
+                sum = 0.0;
+            }
+        }
+        None
+    }
+
+    #[test]
+    fn geometric_growth_trips_and_power_laws_do_not() {
+        // An unstable coupling: x 1.1 per step with sign alternation (a typical Jacobi mode).
+        let k = trips(|k| (-1.1f64).powi(k as i32), 2000).expect("geometric growth must trip");
+        assert!(k < 200, "tripped late, at step {k}");
+        // Responses from rest: powers of t up to 12, and a resonance building up linearly.
+        for p in [1, 2, 6, 12] {
+            assert_eq!(trips(|k| (k as f64).powi(p), 2000), None, "t^{p} must not trip");
+        }
+        assert_eq!(trips(|k| k as f64 * (0.3 * k as f64).sin(), 5000), None);
+        // Steady and decaying signals.
+        assert_eq!(trips(|k| (0.05 * k as f64).sin(), 5000), None);
+        assert_eq!(trips(|k| 0.99f64.powi(k as i32), 5000), None);
     }
 }

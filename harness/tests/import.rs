@@ -141,3 +141,14 @@ fn archive_entries_that_leave_the_directory_are_refused() {
     let e = Fmu::load(&p).err().unwrap().to_string();
     assert!(e.contains("root element is <x>"), "{e}");
 }
+
+#[test]
+fn the_c_fmu_passes_fmpy_validate() {
+    // The fixture is a standard-conforming FMU by FMPy's checks, so the import tests above test
+    // a valid FMU from a third exporter.
+    let fmu = oscillator(&[], "");
+    let script = format!("from fmpy.validation import validate_fmu\nprint(validate_fmu('{}'))", fmu.display());
+    let o = std::process::Command::new(python()).args(["-c", &script]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), "[]");
+}
