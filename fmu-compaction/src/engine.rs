@@ -13,7 +13,8 @@
 //! u = delta_stat - y_d; in contact u = p + s.
 //!
 //! Phase rule (the thesis's conditions 'drum moving down' / 'up', section 2.3.1, are replaced by the
-//! physically consistent plastic-flow rule, see DOCUMENTATION in fmu.rs):
+//! physically consistent plastic-flow rule, see DOCUMENTATION.md; `PhaseRule::DrumVelocity` keeps the
+//! thesis's literal rule for comparison):
 //! - Loading L: contact and plastic flow, p' = F'/k_sp >= 0. Ends when p' would turn negative (force peak) -> U.
 //! - Unloading U: contact, plastic element locked (k_sp -> inf), F = k_se s + c_se s'. Ends when F reaches 0
 //!   (lift-off) -> H, or when F starts to grow again (F' = 0 upward) -> L.
