@@ -222,3 +222,20 @@ fn ground_following_keeps_drum_z_centred_while_the_soil_sinks() {
     assert!(hi - lo < 0.02, "range {}", hi - lo);
     assert!(zb_end < -0.2, "without ground following the drum sinks: {zb_end}");
 }
+
+#[test]
+fn model_description_is_generated_and_declares_the_ports() {
+    // The adapter's own table checks (names, ranges, units known to the base-unit list) pass, and the
+    // coupling ports carry the attributes the ride FMU and the harness rely on.
+    fmi2_slave::description::check_table::<M>(&M::variables()).unwrap();
+    let xml = fmi2_slave::description::model_description::<M>().unwrap();
+    for port in ["drum.z", "drum.v", "drum.a", "mount.force", "vibrator.frequency", "regime", "phase", "contact"] {
+        assert!(xml.contains(&format!("name=\"{port}\"")), "{port} not in modelDescription.xml");
+    }
+    assert!(xml.contains("causality=\"input\""));
+    // ModelStructure/Outputs lists every output, each with dependencies="" (no direct feedthrough).
+    let outs = &xml[xml.find("<Outputs>").unwrap()..xml.find("</Outputs>").unwrap()];
+    let n_out = M::variables().iter().filter(|v| v.causality == Causality::Output).count();
+    assert_eq!(outs.matches("<Unknown ").count(), n_out);
+    assert_eq!(outs.matches("dependencies=\"\"").count(), n_out);
+}
