@@ -16,3 +16,4 @@ pub mod source;
 pub mod system;
 pub mod run;
 pub mod study;
+pub mod evaluate;

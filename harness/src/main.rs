@@ -154,6 +154,17 @@ fn run(cli: Cli) -> harness::Result<()> {
             for (name, st) in &outcome.summary.variables {
                 println!("  {name:<32} rms {:>12.5e}  peak {:>12.5e} {}", st.rms, st.peak, st.unit);
             }
+            for (name, f) in &outcome.summary.evaluation {
+                println!(
+                    "  {name:<32} a {:.3}  a_w({}) {:.3} m/s2 over {}-{} Hz{}",
+                    f.a,
+                    f.weighting,
+                    f.a_w,
+                    f.range_hz[0],
+                    f.range_hz[1],
+                    f.a8.map_or(String::new(), |a8| format!("  A(8) {a8:.3} m/s2: {}", f.eu_verdict.as_deref().unwrap_or("")))
+                );
+            }
         }
     }
     Ok(())

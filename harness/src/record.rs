@@ -120,6 +120,8 @@ pub struct Summary {
     pub statistics_from: f64,
     pub warnings: Vec<String>,
     pub variables: std::collections::BTreeMap<String, Stats>,
+    /// ISO 2631-1 figures per evaluated variable (output.evaluate).
+    pub evaluation: std::collections::BTreeMap<String, crate::evaluate::Figures>,
 }
 
 impl Summary {

@@ -44,7 +44,14 @@ pub fn run(system: &System, out_dir: Option<&Path>, progress: bool, write: bool)
         statistics_from: from,
         warnings: master.warnings.clone(),
         variables: recording.stats(from).into_iter().collect(),
+        evaluation: Default::default(),
     };
+    let mut summary = summary;
+    let fs = 1.0 / (e.step * system.output.every.unwrap_or(1) as f64);
+    for spec in &system.output.evaluate {
+        let figures = crate::evaluate::evaluate(spec, &recording, from, fs)?;
+        summary.evaluation.insert(spec.variable.clone(), figures);
+    }
     let (mut csv, mut summary_file) = (None, None);
     if write {
         let c = place(&system.output.csv, format!("{stem}.csv"));

@@ -99,6 +99,9 @@ pub struct OutputSpec {
     pub every: Option<usize>,
     /// The summary's statistics use t >= this time (s), to leave out the start transient.
     pub statistics_from: Option<f64>,
+    /// ISO 2631-1 evaluation of recorded accelerations.
+    #[serde(default)]
+    pub evaluate: Vec<crate::evaluate::EvaluateSpec>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -415,6 +418,10 @@ impl System {
             }
         }
 
+        let names: Vec<String> = recorded.iter().map(|(n, _)| n.clone()).collect();
+        for e in &self.output.evaluate {
+            crate::evaluate::check(e, &names).map_err(|p| self.err(p))?;
+        }
         let order = match &self.experiment.order {
             Some(list) => {
                 let mut order = Vec::new();
