@@ -103,12 +103,13 @@ impl Signal {
         self.spec.ports()
     }
 
-    /// Values and time derivatives (NaN where not known exactly) of every port at t.
+    /// Values and exact time derivatives of every port at t.
     pub fn evaluate(&self, t: f64, values: &mut [f64], ders: &mut [f64]) {
         if let Some(terrain) = &self.terrain {
             let i = terrain.inputs(t - self.t0);
+            let [front_a, rear_a] = terrain.accelerations(t - self.t0);
             values.copy_from_slice(&[i.front_z, i.front_v, i.rear_z, i.rear_v]);
-            ders.copy_from_slice(&[i.front_v, f64::NAN, i.rear_v, f64::NAN]);
+            ders.copy_from_slice(&[i.front_v, front_a, i.rear_v, rear_a]);
         } else {
             let e = self.spec.evaluate(t);
             values.copy_from_slice(&e[..2]);

@@ -51,3 +51,46 @@ fn terrain_parameters_are_checked_by_name() {
     let e = harness::master::Master::new(&sys).err().unwrap().to_string();
     assert!(e.contains("speed"), "{e}");
 }
+
+#[test]
+fn built_in_terrain_equals_the_terrain_fmu_for_the_same_seed() {
+    let fmu = {
+        let target = std::env::var_os("CARGO_TARGET_DIR").map(std::path::PathBuf::from).unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target"));
+        let p = target.join("fmu/Terrain.fmu");
+        assert!(p.is_file(), "{} is missing: build the FMUs first with `cargo xtask fmu`", p.display());
+        p
+    };
+    for (profile, code) in [("track", 0), ("iso-C", 3)] {
+        let text = format!(
+            r#"
+[experiment]
+stop = 3.0
+step = 1e-3
+[signals.builtin]
+kind = "terrain"
+profile = "{profile}"
+seed = 7
+speed_kmh = 10.0
+wheelbase = 2.9
+[instances.fmu]
+fmu = "{f}"
+parameters = {{ profile = {code}, seed = 7, speed = {v}, wheelbase = 2.9 }}
+[output]
+record = ["builtin.front.z", "fmu.front.z", "builtin.rear.v", "fmu.rear.v"]
+"#,
+            f = fmu.display(),
+            v = 10.0 / 3.6
+        );
+        let sys = System::parse(&text, std::path::Path::new("terrain-vs-fmu.toml")).unwrap();
+        let out = harness::run::run(&sys, None, false, false).unwrap();
+        for (a, b) in [("builtin.front.z", "fmu.front.z"), ("builtin.rear.v", "fmu.rear.v")] {
+            let (x, y) = (out.recording.column(a).unwrap(), out.recording.column(b).unwrap());
+            // The same library evaluates both; the only difference is the time argument's last
+            // bit (the FMU's time is t_k + h as doStep gives it, the harness's start + (k+1) h).
+            let scale = x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let worst = x.iter().zip(&y).fold(0.0_f64, |m, (p, q)| m.max((p - q).abs()));
+            assert!(worst <= 1e-12 * scale, "{profile}: {a} vs {b} differ by up to {worst:e} (scale {scale:e})");
+            assert!(x.iter().any(|v| *v != 0.0));
+        }
+    }
+}
