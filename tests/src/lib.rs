@@ -113,3 +113,93 @@ pub fn python_tool(tool: &str) -> PathBuf {
     assert!(path.exists(), "{} is missing: run `bash scripts/setup.sh` (the README's commands do) to create the venv from requirements.txt", path.display());
     path
 }
+
+/// Runs `fmpy simulate` on a shipped FMU: start values by name, an optional input table
+/// (column names, rows of time first), communication step `h` (FMPy's output interval) to `stop`.
+/// Returns the result rows (time first, then `outputs`).
+pub fn fmpy_simulate(fmu: &str, start_values: &[(&str, f64)], inputs: Option<(&[&str], &[Vec<f64>])>, h: f64, stop: f64, outputs: &[&str]) -> Vec<Vec<f64>> {
+    let dir = tempfile::tempdir().unwrap();
+    let output = dir.path().join("output.csv");
+    let mut fmpy = std::process::Command::new(python_tool("fmpy"));
+    fmpy.arg("simulate").arg(fmu_path(fmu)).args(["--output-interval", &format!("{h:?}"), "--stop-time", &format!("{stop:?}")]);
+    if let Some((names, rows)) = inputs {
+        let mut csv = format!("time,{}\n", names.join(","));
+        for row in rows {
+            csv.push_str(&row.iter().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(","));
+            csv.push('\n');
+        }
+        let input = dir.path().join("input.csv");
+        std::fs::write(&input, csv).unwrap();
+        fmpy.arg("--input-file").arg(&input);
+    }
+    if !start_values.is_empty() {
+        fmpy.arg("--start-values");
+        for (name, value) in start_values {
+            // Whole numbers without a decimal point, so that Integer variables parse too.
+            let text = if value.fract() == 0.0 && value.abs() < 1e15 { format!("{}", *value as i64) } else { format!("{value:?}") };
+            fmpy.args([name.to_string(), text]);
+        }
+    }
+    fmpy.arg("--output-variables").args(outputs).arg("--output-file").arg(&output);
+    let run = fmpy.output().unwrap();
+    assert!(run.status.success(), "fmpy simulate {fmu} failed: {}{}", String::from_utf8_lossy(&run.stdout), String::from_utf8_lossy(&run.stderr));
+    let text = std::fs::read_to_string(&output).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(|h| h.trim_matches('"').to_string()).collect();
+    // FMPy orders the columns as the model description does: put them in the order asked for.
+    let columns: Vec<usize> = std::iter::once(0).chain(outputs.iter().map(|o| header.iter().position(|h| h == o).unwrap_or_else(|| panic!("FMPy result has no column {o}: {header:?}")))).collect();
+    lines
+        .map(|l| {
+            let values: Vec<f64> = l.split(',').map(|v| if v == "True" { 1.0 } else if v == "False" { 0.0 } else { v.parse().unwrap() }).collect();
+            columns.iter().map(|&c| values[c]).collect()
+        })
+        .collect()
+}
+
+/// The same experiment in-process through the model's own variable table: start values set by
+/// name, then per step inputs at t_n, a step to t_n+1 and the outputs read there, as FMPy does.
+pub fn in_process<M: fmi2_slave::Model>(start_values: &[(&str, f64)], inputs: impl Fn(f64) -> Vec<(&'static str, f64)>, h: f64, steps: usize, outputs: &[&str]) -> Vec<Vec<f64>> {
+    use fmi2_slave::Access;
+    let table = M::variables();
+    let find = |name: &str| table.iter().find(|v| v.name == name).unwrap_or_else(|| panic!("{} has no variable {name}", M::NAME));
+    let mut model = M::default();
+    let set = |model: &mut M, name: &str, value: f64| match find(name).access {
+        Access::Real { set: Some(set), .. } => set(model, value),
+        Access::Integer { set: Some(set), .. } => set(model, value as i32),
+        Access::Boolean { set: Some(set), .. } => set(model, value != 0.0),
+        _ => panic!("{name} is not settable"),
+    };
+    for (name, value) in start_values {
+        set(&mut model, name, *value);
+    }
+    for (name, value) in inputs(0.0) {
+        set(&mut model, name, value);
+    }
+    model.initialize(0.0).unwrap();
+    let read = |model: &M| -> Vec<f64> { outputs.iter().map(|name| find(name).value_f64(model)).collect() };
+    let mut rows = vec![[vec![0.0], read(&model)].concat()];
+    for i in 0..steps {
+        // Communication points n h, steps between them (not an accumulated time), as FMPy does.
+        let (t, next) = (i as f64 * h, (i + 1) as f64 * h);
+        for (name, value) in inputs(t) {
+            set(&mut model, name, value);
+        }
+        model.do_step(t, next - t).unwrap();
+        rows.push([vec![next], read(&model)].concat());
+    }
+    rows
+}
+
+/// Largest difference between two result tables relative to each column's peak magnitude.
+pub fn worst_relative_difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    assert_eq!(a.len(), b.len(), "row counts differ");
+    let columns = a[0].len();
+    let mut worst: f64 = 0.0;
+    for k in 0..columns {
+        let peak = a.iter().map(|r| r[k].abs()).fold(0.0, f64::max).max(1e-300);
+        for (ra, rb) in a.iter().zip(b) {
+            worst = worst.max((ra[k] - rb[k]).abs() / peak);
+        }
+    }
+    worst
+}
