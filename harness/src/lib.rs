@@ -17,3 +17,4 @@ pub mod system;
 pub mod run;
 pub mod study;
 pub mod evaluate;
+pub mod ssp;

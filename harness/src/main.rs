@@ -58,6 +58,21 @@ enum Command {
         #[arg(long = "set", value_name = "COMPONENT.KEY=VALUE")]
         sets: Vec<String>,
     },
+    /// Write the system as an SSP 1.0 package (SystemStructure.ssd + the FMUs) for other masters;
+    /// the built-in terrain becomes a Terrain.fmu component with the same parameters.
+    ExportSsp {
+        /// The system description (TOML)
+        system: PathBuf,
+        /// The .ssp file to write (default: <system file stem>.ssp in the current directory)
+        #[arg(long, short)]
+        output: Option<PathBuf>,
+        /// The terrain FMU that replaces the built-in terrain
+        #[arg(long, value_name = "FMU", default_value = "target/fmu/Terrain.fmu")]
+        terrain_fmu: PathBuf,
+        /// Override an instance parameter or a signal key (as for `run`). Repeatable.
+        #[arg(long = "set", value_name = "COMPONENT.KEY=VALUE")]
+        sets: Vec<String>,
+    },
     /// Run a system: writes the results CSV (FMPy-compatible) and a summary (TOML).
     Run {
         /// The system description (TOML)
@@ -130,6 +145,13 @@ fn run(cli: Cli) -> harness::Result<()> {
                 Some(h) => println!("largest step within {tolerance} of the finest: {h:e} s"),
                 None => println!("no step is within {tolerance} of the finest: try finer steps"),
             }
+        }
+        Command::ExportSsp { system, output, terrain_fmu, sets } => {
+            let text = std::fs::read_to_string(&system).map_err(|e| harness::Error::Io { path: system.clone(), source: e })?;
+            let sys = harness::system::System::parse_with(&text, &system, &sets)?;
+            let out = output.unwrap_or_else(|| PathBuf::from(format!("{}.ssp", system.file_stem().map_or("system".into(), |s| s.to_string_lossy().into_owned()))));
+            harness::ssp::export(&sys, &terrain_fmu, &out)?;
+            println!("{}", out.display());
         }
         Command::Run { system, out, step, stop, algorithm, sets, quiet } => {
             let text = std::fs::read_to_string(&system).map_err(|e| harness::Error::Io { path: system.clone(), source: e })?;
