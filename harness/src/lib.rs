@@ -12,6 +12,7 @@ pub use error::{Error, Result};
 pub mod inspect;
 pub mod master;
 pub mod record;
+pub mod reproduce;
 pub mod source;
 pub mod system;
 pub mod run;

@@ -98,6 +98,20 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Reproduce the thesis: Tables 4-2..4-5 and 5-1..5-8, the compaction results of section 4.7
+    /// and the section 5.3 sweeps, the section 6.2 conclusions as checked statements; writes
+    /// REPRODUCTION.md and PNG figures into the results folder and prints a short summary.
+    Reproduce {
+        /// Results folder (default: results/ at the repository root)
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Shorter compaction runs and coarser sweeps (under a minute)
+        #[arg(long)]
+        quick: bool,
+        /// No progress bar
+        #[arg(long, short)]
+        quiet: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -187,6 +201,12 @@ fn run(cli: Cli) -> harness::Result<()> {
                     f.a8.map_or(String::new(), |a8| format!("  A(8) {a8:.3} m/s2: {}", f.eu_verdict.as_deref().unwrap_or("")))
                 );
             }
+        }
+        Command::Reproduce { out, quick, quiet } => {
+            let out = out.unwrap_or_else(|| harness::reproduce::repo_root().join("results"));
+            let opts = harness::reproduce::Options { out, quick, progress: !quiet, linear_only: false };
+            let outcome = harness::reproduce::run(&opts).map_err(harness::Error::Other)?;
+            print!("{}", outcome.summary);
         }
     }
     Ok(())

@@ -1,0 +1,166 @@
+//! `harness reproduce`: the thesis's tables, studies and conclusions from our models, side by
+//! side with the published values (read at run time from ../shared/reference/thesis-tables.toml),
+//! written to `results/REPRODUCTION.md` with PNG figures.
+//!
+//! - [`thesis`]: the reference file
+//! - [`linear`]: frequency-domain figures (a, a_w) of the ride library
+//! - [`tables`]: Tables 4-2..4-5 and 5-1..5-8
+//! - [`explain`]: the measured reason of each deviation outside tolerance
+//! - [`compaction`]: section 4.7 through the Compaction FMU, section 5.3 sweeps
+//! - [`figures`]: PNGs
+//! - [`report`]: REPRODUCTION.md
+
+pub mod compaction;
+pub mod explain;
+pub mod figures;
+pub mod linear;
+pub mod report;
+pub mod tables;
+pub mod thesis;
+
+use report::Statement;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use tables::{Inputs, Table};
+
+/// What `harness reproduce` is asked to do.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Results folder (created).
+    pub out: PathBuf,
+    /// Shorter compaction runs and coarser sweeps (under a minute).
+    pub quick: bool,
+    pub progress: bool,
+    /// Skip the compaction co-simulations and sweeps (tests of the linear tables).
+    pub linear_only: bool,
+}
+
+/// What was computed and where it went.
+pub struct Outcome {
+    pub tables: Vec<Table>,
+    pub statements: Vec<Statement>,
+    pub report: PathBuf,
+    pub figures: Vec<PathBuf>,
+    pub summary: String,
+}
+
+/// The repository root (the harness crate's parent folder).
+pub fn repo_root() -> PathBuf {
+    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+    here.parent().map_or_else(|| here.to_path_buf(), Path::to_path_buf)
+}
+
+/// Every linear table with the reasons for its deviations filled in.
+pub fn linear_tables(inp: &Inputs) -> Result<Vec<Table>, String> {
+    use fmu_ride::params::Machine;
+    let mut t = Vec::new();
+    for m in Machine::all() {
+        t.push(tables::modes(inp, m)?);
+    }
+    for m in Machine::all() {
+        t.push(tables::transit(inp, m)?);
+    }
+    t.push(tables::operating(inp)?);
+    t.extend(tables::sensitivity(inp)?);
+    explain::reasons(inp, &mut t)?;
+    Ok(t)
+}
+
+fn cell(tables: &[Table], id: &str, label: &str) -> Result<(f64, f64), String> {
+    let t = tables.iter().find(|t| t.id == id).ok_or_else(|| format!("no Table {id}"))?;
+    let r = t.rows.iter().find(|r| r.label == label).ok_or_else(|| format!("Table {id} has no row `{label}`"))?;
+    Ok((r.thesis, r.ours.ok_or_else(|| format!("Table {id} row `{label}` not computed"))?))
+}
+
+/// Section 6.2 as checked statements, from the Table 5-2 and 5-4 cells ("nearly" read as within
+/// 10 percentage points of the stated reduction).
+pub fn conclusions(inp: &Inputs, tables: &[Table]) -> Result<Vec<Statement>, String> {
+    let th = &inp.thesis;
+    let mut out = Vec::new();
+    let band = 0.10;
+    let pneu = th.text(&["conclusions", "pneumatic_drum_suspension"])?;
+    let stated = thesis::numbers(&pneu);
+    let keys: Vec<String> = th.table(&["sensitivity", "drum_mounts"])?.keys().cloned().collect();
+    let soft = keys.iter().find(|k| k.contains("k_d = k_t")).ok_or("Table 5-2 has no pneumatic-suspension column")?;
+    let nominal = keys.iter().find(|k| thesis::first_number(k) == Some(1.0)).ok_or("Table 5-2 has no nominal column")?;
+    for (k, axis) in [(0, "vertical"), (1, "pitch")] {
+        let (t_soft, o_soft) = cell(tables, "5-2", &format!("{soft} k_d/c_d {axis} a_w"))?;
+        let (t_nom, o_nom) = cell(tables, "5-2", &format!("{nominal} k_d/c_d {axis} a_w"))?;
+        let want = -stated[k] / 100.0;
+        let ours = o_soft / o_nom - 1.0;
+        out.push(Statement {
+            what: format!("pneumatic drum suspension (k_d = k_t, c_d = c_t) reduces the weighted {axis} acceleration at the operator platform by about {}%", stated[k]),
+            thesis: format!("{} (its Table 5-2: {})", report::pct(want), report::pct(t_soft / t_nom - 1.0)),
+            ours: report::pct(ours),
+            holds: (ours - want).abs() <= band,
+            note: format!("a_w {o_soft:.2} vs {o_nom:.2}"),
+        });
+    }
+    let seat = th.text(&["conclusions", "suspension_seat"])?;
+    let n = thesis::numbers(&seat); // [f1, reduction1, f2, reduction2]
+    let skeys: Vec<String> = th.table(&["sensitivity", "seat"])?.keys().cloned().collect();
+    let nom = skeys.iter().find(|k| thesis::numbers(k).len() < 2).ok_or("Table 5-4 has no nominal seat")?;
+    for pair in n.chunks(2) {
+        let [f, red] = pair else { continue };
+        let key = skeys.iter().find(|k| thesis::first_number(k) == Some(*f)).ok_or_else(|| format!("Table 5-4 has no {f} Hz seat"))?;
+        let (t_s, o_s) = cell(tables, "5-4", &format!("{key} vertical a_w"))?;
+        let (t_n, o_n) = cell(tables, "5-4", &format!("{nom} vertical a_w"))?;
+        let want = -red / 100.0;
+        let ours = o_s / o_n - 1.0;
+        out.push(Statement {
+            what: format!("a {f} Hz suspension seat cuts the weighted vertical acceleration at the seat by nearly {red}%"),
+            thesis: format!("{} (its Table 5-4: {})", report::pct(want), report::pct(t_s / t_n - 1.0)),
+            ours: report::pct(ours),
+            holds: (ours - want).abs() <= band,
+            note: format!("a_w {o_s:.2} vs {o_n:.2} (linear seat model with the seat FMU's Eqs 5.4-5.5)"),
+        });
+    }
+    Ok(out)
+}
+
+/// Runs the whole reproduction and writes the report and figures into `opts.out`.
+pub fn run(opts: &Options) -> Result<Outcome, String> {
+    let repo = repo_root();
+    let thesis = thesis::Thesis::load(&repo)?;
+    std::fs::create_dir_all(&opts.out).map_err(|e| format!("cannot create the results folder {}: {e}", opts.out.display()))?;
+    let inp = Inputs::load(thesis)?;
+    let tables = linear_tables(&inp)?;
+    let mut statements = conclusions(&inp, &tables)?;
+    let mut figures = figures::linear(&inp, &opts.out)?;
+    let comp = if opts.linear_only { None } else { Some(compaction::run(&inp, &repo, opts)?) };
+    if let Some(c) = &comp {
+        statements.extend(c.statements.clone());
+        figures.extend(c.figures.clone());
+    }
+
+    let mut md = String::new();
+    let _ = writeln!(md, "# Reproduction of the thesis's results\n\nGenerated by `harness reproduce{}` from the committed parameter data (`fmu-ride/data/*.toml`, `fmu-compaction/data`), the thesis values in `{}`. Do not edit by hand.\n", if opts.quick { " --quick" } else { "" }, "../shared/reference/thesis-tables.toml");
+    let _ = writeln!(md, "Tolerances (issue, reproduction item 2): vertical and pitch cells within 15%, fore-aft cells within 30%, per-table rms of ln(ours/thesis) at most {} over the nine model tables 4-2, 4-3, 4-4, 4-5, 5-1, 5-2, 5-3, 5-5, 5-6. Deviations are measured and explained, not tuned away: the parameters are fmu-ride's identification from the natural frequencies only (see \"What is identified from what\").\n", report::RMS_LOG_TARGET);
+    let _ = writeln!(md, "## Summary per table\n\n{}", report::summary(&tables));
+    let _ = writeln!(md, "## Section 6.2 conclusions and compaction findings as checked statements\n\n{}", report::statements(&statements));
+    let _ = writeln!(md, "{}", explain::identification(&inp, &tables)?);
+    let _ = writeln!(md, "## Tables\n");
+    for t in &tables {
+        md += &report::table(t);
+    }
+    if let Some(c) = &comp {
+        md += &c.markdown;
+    }
+    let _ = writeln!(md, "## Figures\n");
+    for f in &figures {
+        let name = f.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned());
+        let _ = writeln!(md, "- [{name}]({name})");
+    }
+    let report_path = opts.out.join("REPRODUCTION.md");
+    std::fs::write(&report_path, &md).map_err(|e| format!("cannot write {}: {e}", report_path.display()))?;
+
+    let mut summary = String::new();
+    let _ = writeln!(summary, "Reproduction of the thesis ({} tables, {} statements):", tables.len(), statements.len());
+    for t in &tables {
+        let _ = writeln!(summary, "  Table {:<4} rms ln(ours/thesis) {:>6}  {:>2}/{:<3} cells outside tolerance{}", t.id, t.rms_log().map_or("-".into(), |x| format!("{x:.3}")), t.failures(), t.rows.len(), if t.target { "" } else { "  (not in the fit target)" });
+    }
+    let holds = statements.iter().filter(|s| s.holds).count();
+    let _ = writeln!(summary, "  statements: {holds} of {} hold", statements.len());
+    let _ = writeln!(summary, "report:  {}\nfigures: {} PNG files in {}", report_path.display(), figures.len(), opts.out.display());
+    Ok(Outcome { tables, statements, report: report_path, figures, summary })
+}

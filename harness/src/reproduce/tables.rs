@@ -1,0 +1,474 @@
+//! The thesis's linear tables (4-2..4-5, 5-1..5-8) recomputed with the frequency-domain ride
+//! library and the committed parameter data of fmu-ride, side by side with the published values.
+
+use super::linear::Travel;
+use super::thesis::{Thesis, first_number, numbers};
+use evaluation::weighting::Weighting;
+use fmu_ride::analysis::{SeatLinear, Vehicle};
+use fmu_ride::assembly::Variant;
+use fmu_ride::identify;
+use fmu_ride::params::{Machine, RideParams};
+use fmu_terrain::spectrum::Spectrum;
+
+/// Axis of a table cell; it sets the tolerance of the issue (vertical and pitch 15%, fore-aft 30%).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Axis {
+    ForeAft,
+    Vertical,
+    Pitch,
+}
+
+impl Axis {
+    pub fn tolerance(self) -> f64 {
+        match self {
+            Axis::ForeAft => 0.30,
+            Axis::Vertical | Axis::Pitch => 0.15,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Axis::ForeAft => "fore-aft",
+            Axis::Vertical => "vertical",
+            Axis::Pitch => "pitch",
+        }
+    }
+    /// The thesis's axes order in Tables 5-1..5-8.
+    pub const TABLE5: [Axis; 3] = [Axis::ForeAft, Axis::Vertical, Axis::Pitch];
+}
+
+/// One compared cell.
+#[derive(Debug, Clone)]
+pub struct Row {
+    pub label: String,
+    pub axis: Axis,
+    pub unit: &'static str,
+    pub thesis: f64,
+    /// None: not computed by our models (the reason says why).
+    pub ours: Option<f64>,
+    pub reason: Option<String>,
+}
+
+impl Row {
+    pub fn deviation(&self) -> Option<f64> {
+        self.ours.map(|o| o / self.thesis - 1.0)
+    }
+    pub fn within(&self) -> bool {
+        self.deviation().is_some_and(|d| d.abs() <= self.axis.tolerance())
+    }
+}
+
+/// One thesis table and our values.
+#[derive(Debug, Clone)]
+pub struct Table {
+    pub id: &'static str,
+    pub title: String,
+    /// One of the nine model tables of the issue's fit target.
+    pub target: bool,
+    pub rows: Vec<Row>,
+    /// Interpretations, inputs the thesis does not print, sensitivities (markdown).
+    pub notes: Vec<String>,
+}
+
+impl Table {
+    /// rms of ln(ours / thesis) over the cells we compute.
+    pub fn rms_log(&self) -> Option<f64> {
+        let v: Vec<f64> = self.rows.iter().filter_map(|r| r.ours.filter(|o| *o > 0.0 && r.thesis > 0.0).map(|o| (o / r.thesis).ln())).collect();
+        (!v.is_empty()).then(|| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt())
+    }
+    pub fn failures(&self) -> usize {
+        self.rows.iter().filter(|r| !r.within()).count()
+    }
+}
+
+/// Sensors of the operator-station floor (Tables 5-1..5-8): fore-aft, vertical at the seat
+/// point, and the station's pitch, with the weightings of section 5.2.1 (Wd, Wk, We).
+pub const FLOOR: [(&str, Weighting); 3] = [("floor.x", Weighting::Wd), ("floor.z", Weighting::Wk), ("cab.phi", Weighting::We)];
+/// Band of Eq 5.1 for the operating tables (section 5.2.1) and of Tables 4-4/4-5.
+pub const OPERATING_BAND: (f64, f64) = (0.5, 80.0);
+pub const TRANSIT_BAND: (f64, f64) = (0.5, 20.0);
+
+/// Everything the tables are computed from.
+pub struct Inputs {
+    pub thesis: Thesis,
+    pub p4: RideParams,
+    pub s4: SeatLinear,
+    pub p6: RideParams,
+    pub s6: SeatLinear,
+}
+
+impl Inputs {
+    pub fn load(thesis: Thesis) -> Result<Self, String> {
+        Ok(Inputs {
+            thesis,
+            p4: RideParams::for_machine(Machine::FourCyl)?,
+            s4: SeatLinear::for_machine(Machine::FourCyl)?,
+            p6: RideParams::for_machine(Machine::SixCyl)?,
+            s6: SeatLinear::for_machine(Machine::SixCyl)?,
+        })
+    }
+    pub fn machine(&self, m: Machine) -> (&RideParams, &SeatLinear) {
+        match m {
+            Machine::FourCyl => (&self.p4, &self.s4),
+            Machine::SixCyl => (&self.p6, &self.s6),
+        }
+    }
+}
+
+fn axis_of_symbol(sym: &str) -> Axis {
+    if sym.starts_with("x_") {
+        Axis::ForeAft
+    } else if sym.starts_with("phi") {
+        Axis::Pitch
+    } else {
+        Axis::Vertical
+    }
+}
+
+pub fn table_id(kind: &str, m: Machine) -> &'static str {
+    match (kind, m) {
+        ("modes", Machine::FourCyl) => "4-2",
+        ("modes", Machine::SixCyl) => "4-3",
+        ("transit", Machine::FourCyl) => "4-4",
+        (_, _) => "4-5",
+    }
+}
+
+/// Tables 4-2/4-3: natural frequencies of the 7- and 12-DOF models.
+pub fn modes(inp: &Inputs, m: Machine) -> Result<Table, String> {
+    let th = &inp.thesis;
+    let labels = th.strings(&["frequencies", "modes"])?;
+    let (p, s) = inp.machine(m);
+    let mut rows = Vec::new();
+    for (v, key) in [(Variant::Dof7, "model_7dof"), (Variant::Dof12, "model_12dof")] {
+        let targets = th.floats(&["frequencies", m.key(), key])?;
+        let veh = Vehicle::assemble(p, v, Some(s))?;
+        let (found, _) = identify::labelled_modes(&veh, &targets)?;
+        for (i, sym) in labels.iter().enumerate() {
+            if !targets[i].is_finite() {
+                continue;
+            }
+            let ours = found.iter().find(|r| r.label.name() == sym).map(|r| r.mode.f_n);
+            rows.push(Row { label: format!("{}-DOF {sym}", v.dof()), axis: axis_of_symbol(sym), unit: "Hz", thesis: targets[i], ours, reason: None });
+        }
+    }
+    Ok(Table {
+        id: table_id("modes", m),
+        title: format!("Natural frequencies, {} compactor, 7- and 12-DOF models (Hz)", m.key()),
+        target: true,
+        rows,
+        notes: vec!["Our f_n = |lambda|/2pi (Eq 4.6) of the chassis + cushion seat; each thesis mode is matched to the mode with the largest modal kinetic-energy share of its coordinate (fmu_ride::identify::labelled_modes).".into()],
+    })
+}
+
+/// The identified test track of section 4.2.2 as a temporal PSD at `speed` m/s.
+fn track(th: &Thesis, speed: f64, scale: f64) -> Result<impl Fn(f64) -> f64, String> {
+    let s0 = th.f64(&["track", "S_g_omega_0"])?;
+    let (n1, n2) = (th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?);
+    Ok(fmu_ride::analysis::track_psd(s0 * scale, n1, n2, speed))
+}
+
+/// Our transit rms (0.5-20 Hz, 10 km/h, track) for the thesis sensor symbols; None for x_h.
+pub fn transit_values(inp: &Inputs, m: Machine, v: Variant, syms: &[String], scale: f64) -> Result<Vec<Option<f64>>, String> {
+    let th = &inp.thesis;
+    let (p, s) = inp.machine(m);
+    let speed = th.f64(&["track", "speed_kmh"])? / 3.6;
+    let veh = Vehicle::assemble(p, v, Some(s))?;
+    let tr = Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed };
+    let names: Vec<&str> = syms.iter().filter_map(|s| identify::sensor_for(s)).collect();
+    let psd = track(th, speed, scale)?;
+    let rms = tr.rms(&names, &psd, TRANSIT_BAND.0, TRANSIT_BAND.1)?;
+    let mut it = rms.into_iter();
+    Ok(syms.iter().map(|s| identify::sensor_for(s).and_then(|_| it.next())).collect())
+}
+
+/// Tables 4-4/4-5: transit rms of the eleven sensors, both models.
+pub fn transit(inp: &Inputs, m: Machine) -> Result<Table, String> {
+    let th = &inp.thesis;
+    let syms = th.strings(&["rms_transit", "sensors"])?;
+    let measured = th.floats(&["rms_transit", m.key(), "measured"])?;
+    let mut rows = Vec::new();
+    let mut scale_logs = Vec::new();
+    let mut measured_cmp = String::from("| sensor | measured | thesis 7-DOF | ours 7-DOF | thesis 12-DOF | ours 12-DOF |\n|---|---|---|---|---|---|\n");
+    let mut ours_by_v = Vec::new();
+    for (v, key) in [(Variant::Dof7, "model_7dof"), (Variant::Dof12, "model_12dof")] {
+        let t = th.floats(&["rms_transit", m.key(), key])?;
+        let ours = transit_values(inp, m, v, &syms, 1.0)?;
+        for (i, sym) in syms.iter().enumerate() {
+            let axis = axis_of_symbol(sym);
+            if let Some(o) = ours[i]
+                && axis != Axis::ForeAft
+            {
+                scale_logs.push((t[i] / o).ln());
+            }
+            rows.push(Row { label: format!("{}-DOF {sym}", v.dof()), axis, unit: if axis == Axis::Pitch { "rad/s2" } else { "m/s2" }, thesis: t[i], ours: ours[i], reason: None });
+        }
+        ours_by_v.push((t, ours));
+    }
+    let f2 = |x: Option<f64>| x.map_or("not modelled".to_string(), |x| format!("{x:.2}"));
+    for (i, sym) in syms.iter().enumerate() {
+        measured_cmp += &format!("| {sym} | {} | {} | {} | {} | {} |\n", measured[i], ours_by_v[0].0[i], f2(ours_by_v[0].1[i]), ours_by_v[1].0[i], f2(ours_by_v[1].1[i]));
+    }
+    // Interpretation: both machines on the one identified track spectrum (section 4.2.2 gives one
+    // "mean of mean" PSD for the two vehicles, Figure 4-2). Sensitivity: the rms of a linear model
+    // scales with sqrt(S_g); the level that would fit the vertical and pitch rows best says how
+    // far a machine-specific spectrum would have to differ.
+    let k = (scale_logs.iter().sum::<f64>() / scale_logs.len().max(1) as f64).exp();
+    let s0 = th.f64(&["track", "S_g_omega_0"])?;
+    Ok(Table {
+        id: table_id("transit", m),
+        title: format!("Transit rms 0.5-20 Hz at {} km/h on the identified track, {} compactor (m/s2, rad/s2)", th.f64(&["track", "speed_kmh"])?, m.key()),
+        target: true,
+        rows,
+        notes: vec![
+            format!("Input: the identified track of section 4.2.2 (S_g(Omega_0) = {s0} m^3, N1 = {}, N2 = {}) for this machine as for the other: the thesis identifies one mean track spectrum from both vehicles' drum responses (Figure 4-2) and does not say whether Tables 4-4/4-5 used a spectrum per machine. Sensitivity: every rms scales with sqrt(S_g(Omega_0)); the single level that best fits this table's vertical and pitch model cells is {:.2} x S_g(Omega_0) (rms x {k:.2}), i.e. a machine-specific spectrum {} would be needed.", th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?, k * k, if (k - 1.0).abs() < 0.05 { "is not" } else { "differing by that factor" }),
+            format!("Measured values (not compared; the model columns are the targets):\n\n{measured_cmp}"),
+        ],
+    })
+}
+
+/// The four vehicle figures used by Tables 5-2..5-8: 12-DOF 6cyl, class C, 10 km/h, floor.
+pub struct Operating<'a> {
+    pub th: &'a Thesis,
+}
+
+impl Operating<'_> {
+    /// a and a_w on the floor axes for a vehicle at `speed_kmh` on ISO class `class`.
+    pub fn floor(&self, p: &RideParams, s: &SeatLinear, speed_kmh: f64, class: &str) -> Result<Vec<(f64, f64)>, String> {
+        self.at(p, s, speed_kmh, class, &FLOOR)
+    }
+    pub fn at(&self, p: &RideParams, s: &SeatLinear, speed_kmh: f64, class: &str, sensors: &[(&str, Weighting)]) -> Result<Vec<(f64, f64)>, String> {
+        let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
+        let v = speed_kmh / 3.6;
+        let tr = Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed: v };
+        let spec = Spectrum::iso8608_letter(class).map_err(|e| e.to_string())?;
+        let psd = move |f: f64| spec.temporal_density_hz(f, v);
+        tr.iso(sensors, &psd, OPERATING_BAND.0, OPERATING_BAND.1)
+    }
+}
+
+fn rows_a_aw(label: &str, thesis: &(Vec<f64>, Vec<f64>), ours: &[(f64, f64)], axes: &[Axis]) -> Vec<Row> {
+    let mut rows = Vec::new();
+    for (k, axis) in axes.iter().enumerate() {
+        let unit = if *axis == Axis::Pitch { "rad/s2" } else { "m/s2" };
+        rows.push(Row { label: format!("{label} {} a", axis.name()), axis: *axis, unit, thesis: thesis.0[k], ours: Some(ours[k].0), reason: None });
+        rows.push(Row { label: format!("{label} {} a_w", axis.name()), axis: *axis, unit, thesis: thesis.1[k], ours: Some(ours[k].1), reason: None });
+    }
+    rows
+}
+
+/// Table 5-1: speeds x ISO 8608 classes, 12-DOF 6cyl, operator-station floor.
+pub fn operating(inp: &Inputs) -> Result<Table, String> {
+    let th = &inp.thesis;
+    let op = Operating { th };
+    let t = th.table(&["operating"])?;
+    let mut speeds: Vec<(f64, String)> = t.iter().filter(|(_, v)| v.is_table()).filter_map(|(k, _)| first_number(k).map(|s| (s, k.clone()))).collect();
+    speeds.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut rows = Vec::new();
+    let mut fit = Vec::new();
+    for (speed, key) in &speeds {
+        let mut classes: Vec<&String> = th.table(&["operating", key])?.keys().collect();
+        classes.sort();
+        for class in classes {
+            let thesis = th.a_aw(&["operating", key, class])?;
+            let ours = op.floor(&inp.p6, &inp.s6, *speed, class)?;
+            for k in 1..3 {
+                fit.push((class.clone(), (thesis.0[k] / ours[k].0).ln()));
+            }
+            rows.extend(rows_a_aw(&format!("{speed:.0} km/h class {class}"), &thesis, &ours, &Axis::TABLE5));
+        }
+    }
+    let spec_c = Spectrum::iso8608_letter("C").map_err(|e| e.to_string())?;
+    let mut per_class = String::from("| class | Gd(n0) used, m^3 | level that fits the thesis's vertical+pitch a best (x Gd) |\n|---|---|---|\n");
+    let mut classes: Vec<String> = fit.iter().map(|f| f.0.clone()).collect();
+    classes.sort();
+    classes.dedup();
+    for c in &classes {
+        let l: Vec<f64> = fit.iter().filter(|f| &f.0 == c).map(|f| f.1).collect();
+        let k = (l.iter().sum::<f64>() / l.len() as f64).exp();
+        let g = Spectrum::iso8608_letter(c).map_err(|e| e.to_string())?.s0;
+        per_class += &format!("| {c} | {g:e} | {:.2} |\n", k * k);
+    }
+    Ok(Table {
+        id: "5-1",
+        title: "Speeds x ISO 8608 road classes, 12-DOF 6cyl, operator-station floor, 0.5-80 Hz (a: Eq 5.1; a_w: Eqs 5.2-5.4 with Wd fore-aft, Wk vertical, We pitch)".into(),
+        target: true,
+        rows,
+        notes: vec![
+            format!("Input the thesis does not print: the S_g levels of classes B, C, D. Interpretation: ISO 8608 waviness form at each class's geometric mean (n0 = {} cycle/m, w = {}; class C Gd(n0) = {:e} m^3), i.e. the classes of its Figure 1-11. The thesis's own cells support this: C/B and D/C are 2.0 in every row (PSD x 4 per class, as ISO 8608's geometric means). Sensitivity: within a class ISO 8608 spans half to double the mean PSD, so each cell could lie anywhere in x0.71..x1.41 of ours; the fore-aft/vertical/pitch ratios and the speed trend do not depend on the level.", spec_c.n0, spec_c.w1, spec_c.s0),
+            format!("Level per class that would fit the thesis best (ours at the geometric mean = 1.00):\n\n{per_class}"),
+            "Pitch is weighted with We (ISO 2631-1 rotational), as section 5.2.1 says (\"W_e for the pitch axis\").".into(),
+        ],
+    })
+}
+
+/// Variation of a parameter set for Tables 5-2..5-8.
+fn scale(p: &mut RideParams, names: &[&str], f: f64) {
+    for n in names {
+        let v = p.get(n).expect("known parameter");
+        p.set(n, v * f);
+    }
+}
+
+/// Rear-axle static load m_2 and drum load m_1 - m_d (kg): the static spring forces / g.
+/// From the 7-DOF model: in the 12-DOF model the longitudinal tire and drum springs, at
+/// different heights, take part of the static pitch moment, which a real wheel (free to roll)
+/// does not.
+pub fn static_loads(p: &RideParams, s: &SeatLinear) -> Result<(f64, f64), String> {
+    let g = 9.81;
+    let veh = Vehicle::assemble(p, Variant::Dof7, Some(s))?;
+    let (_, forces) = veh.model.static_state(g)?;
+    let f = |name: &str| forces.iter().find(|(n, _)| *n == name).map(|x| x.1 / g).ok_or_else(|| format!("no spring `{name}`"));
+    Ok((f("rear tires z")?, f("drum mounts z")?))
+}
+
+/// The sensitivity tables 5-2..5-8.
+pub fn sensitivity(inp: &Inputs) -> Result<Vec<Table>, String> {
+    let th = &inp.thesis;
+    let op = Operating { th };
+    let (speed, class) = (10.0, "C");
+    let base = &inp.p6;
+    let seat = &inp.s6;
+    let nominal = op.floor(base, seat, speed, class)?;
+    let mut out = Vec::new();
+    let keys = |k: &str| -> Result<Vec<String>, String> { Ok(th.table(&["sensitivity", k])?.keys().cloned().collect()) };
+    let common = "12-DOF 6cyl, 10 km/h, ISO class C (as Table 5-1), operator-station floor, 0.5-80 Hz";
+
+    // Table 5-2: drum mounts, stiffness and damping together, x and z alike (section 5.2.3).
+    let mut rows = Vec::new();
+    for key in keys("drum_mounts")? {
+        let mut p = base.clone();
+        if key.contains("k_d = k_t") {
+            // The pneumatic drum suspension: k_d^z = k_t^z, c_d^z = c_t^z; k_d^x, c_d^x by the same ratios.
+            let (rk, rc) = (p.k_t_z / p.k_d_z, p.c_t_z / p.c_d_z);
+            scale(&mut p, &["k_d_z", "k_d_x"], rk);
+            scale(&mut p, &["c_d_z", "c_d_x"], rc);
+        } else {
+            let f = first_number(&key).ok_or_else(|| format!("drum_mounts key `{key}` has no factor"))?;
+            scale(&mut p, &["k_d_z", "k_d_x", "c_d_z", "c_d_x"], f);
+        }
+        rows.extend(rows_a_aw(&format!("{key} k_d/c_d"), &th.a_aw(&["sensitivity", "drum_mounts", &key])?, &op.floor(&p, seat, speed, class)?, &Axis::TABLE5));
+    }
+    out.push(Table { id: "5-2", title: format!("Drum mounts (k_d^x, k_d^z, c_d^x, c_d^z scaled together; 0.16 = pneumatic drum suspension k_d = k_t, c_d = c_t), {common}"), target: true, rows, notes: vec![] });
+
+    // Table 5-3: operator-station mounts, k_cj^x, k_cj^z and damping scaled together.
+    let mut rows = Vec::new();
+    for key in keys("cab_mounts")? {
+        let mut p = base.clone();
+        let f = first_number(&key).ok_or_else(|| format!("cab_mounts key `{key}` has no factor"))?;
+        scale(&mut p, &["k_cf_z", "k_cr_z", "k_cf_x", "k_cr_x", "c_cf_z", "c_cr_z", "c_cf_x", "c_cr_x"], f);
+        rows.extend(rows_a_aw(&format!("{key} k_c/c_c"), &th.a_aw(&["sensitivity", "cab_mounts", &key])?, &op.floor(&p, seat, speed, class)?, &Axis::TABLE5));
+    }
+    out.push(Table { id: "5-3", title: format!("Operator-station mounts (k_cj^x, k_cj^z and damping scaled together), {common}"), target: true, rows, notes: vec![] });
+
+    // Table 5-4: suspension seats (Eqs 5.4-5.5), occupant vertical at the seat interface.
+    let mut rows = Vec::new();
+    let sp = fmu_seat::params::SeatParameters::default();
+    for key in keys("seat")? {
+        let mut s = seat.clone();
+        let nums = numbers(&key);
+        if nums.len() >= 2 {
+            // k_s, c_s from f_ns, zeta_s by the seat FMU's own Eqs 5.4-5.5 on its m_h + m_s.
+            let k = fmu_seat::params::stiffness_for(nums[0], sp.m_h, sp.m_s);
+            s.k_s = Some(k);
+            s.c_s = fmu_seat::params::damping_for(nums[1], k, sp.m_h, sp.m_s);
+            s.m_s = sp.m_s;
+            s.m_h = sp.m_h;
+        }
+        let ours = op.at(base, &s, speed, class, &[("seat.z", Weighting::Wk)])?;
+        rows.extend(rows_a_aw(&key, &th.a_aw(&["sensitivity", "seat", &key])?, &ours, &[Axis::Vertical]));
+    }
+    out.push(Table {
+        id: "5-4",
+        title: format!("Suspension seats (f_ns, zeta_s by Eqs 5.4-5.5), occupant vertical at the seat interface, {}", common.replace("operator-station floor, ", "")),
+        target: false,
+        rows,
+        notes: vec![format!("Seat suspension k_s, c_s from f_ns, zeta_s by the seat FMU's Eqs 5.4-5.5 (fmu_seat::params) on its m_h = {} kg, m_s = {} kg; cushion k_h, c_h as the vehicle's data file (the nominal cushion seat).", sp.m_h, sp.m_s)],
+    });
+
+    // Table 5-5: axle suspension k_a = n k_t, c_a by Eq 5.6 with zeta_a of Table 5-5.
+    let mut rows = Vec::new();
+    let (m2, _) = static_loads(base, seat)?;
+    for key in keys("axle")? {
+        let mut p = base.clone();
+        if let Some(n) = first_number(&key) {
+            p.axle_suspension = 1.0;
+            p.k_a_z = n * p.k_t_z;
+            p.c_a_z = 2.0 * identify::ZETA_AXLE * ((m2 - p.m_w) * p.k_a_z).sqrt();
+        }
+        rows.extend(rows_a_aw(&key, &th.a_aw(&["sensitivity", "axle", &key])?, &op.floor(&p, seat, speed, class)?, &Axis::TABLE5));
+    }
+    out.push(Table { id: "5-5", title: format!("Rear-axle suspension (k_a = n k_t, c_a by Eq 5.6 with zeta_a = {}), {common}", identify::ZETA_AXLE), target: true, rows, notes: vec![format!("Eq 5.6 with our static rear-axle load m_2 = {m2:.0} kg (from the statics of the model), m_w = {} kg.", base.m_w)] });
+
+    // Table 5-6: axle position X_a scaled.
+    let mut rows = Vec::new();
+    let wb = base.l_d + base.l_t;
+    let mut geo = String::from("| case | wheelbase / WB | l_a* / l_a* nominal | l_d* / l_d* nominal |\n|---|---|---|---|\n");
+    let star = |p: &RideParams| {
+        let ms = p.m_b + p.m_c + p.m_e;
+        let x = (p.m_c * p.l_c - p.m_e * p.l_e) / ms;
+        (p.l_t + x, p.l_d - x)
+    };
+    let (la0, ld0) = star(base);
+    for key in keys("axle_position")? {
+        let mut p = base.clone();
+        let f = first_number(&key).ok_or_else(|| format!("axle_position key `{key}` has no factor"))?;
+        // X_a read as the axle's distance from the body c.g. (l_t): the only reference point the
+        // pitch-plane model has; the rear wheels m_w move with the axle.
+        p.l_t *= f;
+        let (la, ld) = star(&p);
+        geo += &format!("| {key} | {:.3} | {:.3} | {:.3} |\n", (p.l_d + p.l_t) / wb, la / la0, ld / ld0);
+        rows.extend(rows_a_aw(&key, &th.a_aw(&["sensitivity", "axle_position", &key])?, &op.floor(&p, seat, speed, class)?, &Axis::TABLE5));
+    }
+    out.push(Table {
+        id: "5-6",
+        title: format!("Rear-axle position X_a, {common}"),
+        target: true,
+        rows,
+        notes: vec![format!("Interpretation: X_a (axle from the articulation) is taken as l_t, the axle's distance from the body c.g., since the model has no articulation point. Resulting geometry (the thesis prints 0.87/1.13 WB, 0.71/1.29 l_a*, 0.97/1.03 l_d*):\n\n{geo}")],
+    });
+
+    // Tables 5-7/5-8: configurations A (6cyl), B (4cyl rear frame), C (heavier front frame).
+    let mut rows = Vec::new();
+    let m_d = th.f64(&["vehicle", "6cyl", "m_d"])?;
+    // Table 5-7's totals leave the seat and operator out (A: 10750 kg = the Table 4-1 masses).
+    let mass = |p: &RideParams, _s: &SeatLinear| p.m_b + p.m_e + p.m_c + p.m_w + m_d;
+    let mut cfg = String::from("| configuration | m_tot thesis | m_tot ours | m_1 thesis | m_1 ours | l_a* / A | l_d* / A |\n|---|---|---|---|---|---|---|\n");
+    let a_cfg = th.table(&["sensitivity", "configuration", "A"])?;
+    let num = |t: &toml::Table, k: &str| t.get(k).and_then(|v| v.as_float()).ok_or_else(|| format!("configuration entry `{k}` missing"));
+    for key in keys("configuration")? {
+        let t = th.table(&["sensitivity", "configuration", &key])?;
+        let (p, s) = match key.as_str() {
+            "A" => (base.clone(), seat.clone()),
+            "B" => (inp.p4.clone(), inp.s4.clone()),
+            _ => {
+                // A heavier front frame: the added mass of Table 5-7 (m_tot C - A) on the body,
+                // placed so that the static drum load rises by m_1 C - m_1 A (Table 5-7).
+                let dm = num(t, "m_tot")? - num(a_cfg, "m_tot")?;
+                let dm1 = num(t, "m_1")? - num(a_cfg, "m_1")?;
+                let mut p = base.clone();
+                let x = dm1 / dm * (p.l_d + p.l_t) - p.l_t; // ahead of the body c.g.
+                let shift = dm * x / (p.m_b + dm);
+                p.i_b += p.m_b * shift * shift + dm * (x - shift).powi(2);
+                p.m_b += dm;
+                p.l_d -= shift;
+                p.l_t += shift;
+                p.l_e += shift;
+                p.l_c -= shift;
+                (p, seat.clone())
+            }
+        };
+        let (_, drum) = static_loads(&p, &s)?;
+        let (la, ld) = star(&p);
+        cfg += &format!("| {key} | {} | {:.0} | {} | {:.0} | {:.2} | {:.2} |\n", num(t, "m_tot")?, mass(&p, &s), num(t, "m_1")?, drum + m_d, la / la0, ld / ld0);
+        rows.extend(rows_a_aw(&format!("configuration {key}"), &th.a_aw(&["sensitivity", "configuration", &key])?, &op.floor(&p, &s, speed, class)?, &Axis::TABLE5));
+    }
+    out.push(Table {
+        id: "5-8",
+        title: format!("Configurations A/B/C of Table 5-7, {common}"),
+        target: false,
+        rows,
+        notes: vec![format!("A = the 6cyl data set; B = the 4cyl data set (its shorter rear frame, Table 4-1); C = A with the added mass of Table 5-7 on the body, placed where it raises the static drum load by the printed amount (the printed drum load grows by more than the added mass, so the mass must sit ahead of the drum axis: an interpretation, the thesis gives no geometry). m_1 = drum mass + static drum-mount load of the model. The thesis's Table 5-8 header gives l_a*, l_d* ratios 1.17/0.89 (B) and 1.45/0.72 (C).\n\n{cfg}")],
+    });
+    let _ = nominal;
+    Ok(out)
+}

@@ -1,0 +1,52 @@
+//! `harness reproduce`: the report's figures are the libraries' figures (not copies), and the
+//! section 6.2 statements are evaluated from the report's own cells.
+
+use fmu_ride::analysis::Vehicle;
+use fmu_ride::assembly::Variant;
+use fmu_ride::params::Machine;
+use harness::reproduce::{self, tables::Inputs, thesis::Thesis};
+
+fn inputs() -> Inputs {
+    Inputs::load(Thesis::load(&reproduce::repo_root()).expect("../shared/reference/thesis-tables.toml")).unwrap()
+}
+
+#[test]
+fn table_4_2_modes_are_the_modal_library_s() {
+    let inp = inputs();
+    let t = reproduce::tables::modes(&inp, Machine::FourCyl).unwrap();
+    assert_eq!(t.id, "4-2");
+    let targets = inp.thesis.floats(&["frequencies", "4cyl", "model_12dof"]).unwrap();
+    let veh = Vehicle::for_machine(Machine::FourCyl, Variant::Dof12).unwrap();
+    let (rows, _) = fmu_ride::identify::labelled_modes(&veh, &targets).unwrap();
+    let mut checked = 0;
+    for r in rows.iter().filter(|r| r.target.is_finite()) {
+        let cell = t.rows.iter().find(|c| c.label == format!("12-DOF {}", r.label.name())).expect("row in the report");
+        assert_eq!(cell.thesis, r.target);
+        assert!((cell.ours.unwrap() - r.mode.f_n).abs() < 1e-12, "{}: {:?} vs {}", cell.label, cell.ours, r.mode.f_n);
+        checked += 1;
+    }
+    assert_eq!(checked, 10, "all ten 12-DOF modes of Table 4-2");
+}
+
+#[test]
+fn report_is_written_and_the_drum_suspension_statement_is_evaluated() {
+    let out = reproduce::repo_root().join("target").join("tmp").join("reproduce-test");
+    let o = reproduce::run(&reproduce::Options { out: out.clone(), quick: true, progress: false, linear_only: true }).unwrap();
+    let text = std::fs::read_to_string(&o.report).unwrap();
+    for id in ["4-2", "4-3", "4-4", "4-5", "5-1", "5-2", "5-3", "5-4", "5-5", "5-6", "5-8"] {
+        assert!(text.contains(&format!("### Table {id}:")), "Table {id} missing from REPRODUCTION.md");
+    }
+    // The pneumatic-suspension statement is the ratio of two Table 5-2 cells.
+    let t52 = o.tables.iter().find(|t| t.id == "5-2").unwrap();
+    let get = |prefix: &str| t52.rows.iter().find(|r| r.label.starts_with(prefix) && r.label.ends_with("vertical a_w")).unwrap().ours.unwrap();
+    let ratio = get("0.16") / get("1.00") - 1.0;
+    let s = o.statements.iter().find(|s| s.what.contains("pneumatic") && s.what.contains("vertical")).unwrap();
+    assert_eq!(s.ours, reproduce::report::pct(ratio));
+    assert_eq!(s.holds, (ratio + 0.80).abs() <= 0.10);
+    // Linear-model homogeneity: Table 5-1 class D is twice class C in every cell (PSD x 4).
+    let t51 = o.tables.iter().find(|t| t.id == "5-1").unwrap();
+    for r in t51.rows.iter().filter(|r| r.label.contains("class C")) {
+        let d = t51.rows.iter().find(|x| x.label == r.label.replace("class C", "class D")).unwrap();
+        assert!((d.ours.unwrap() / r.ours.unwrap() - 2.0).abs() < 1e-9, "{}", r.label);
+    }
+}
