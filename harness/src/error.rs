@@ -40,4 +40,3 @@ fn log_suffix(log: &[String]) -> String {
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
-

@@ -5,8 +5,8 @@
 
 use crate::error::{Error, Result};
 use crate::record::Recording;
-use evaluation::{Exposure, Verdict, Weighting, a8_multi, eu_verdict_a8};
 use evaluation::report::{Config, evaluate_axis};
+use evaluation::{Exposure, Verdict, Weighting, a8_multi, eu_verdict_a8};
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
@@ -88,10 +88,10 @@ pub fn check(spec: &EvaluateSpec, recorded: &[String]) -> std::result::Result<()
     if !recorded.iter().any(|r| r == &spec.variable) {
         return Err(format!("output.evaluate '{}': the variable is not in output.record", spec.variable));
     }
-    if let Some(h) = spec.exposure_hours {
-        if !(h.is_finite() && h > 0.0 && h <= 24.0) {
-            return Err(format!("output.evaluate '{}': exposure_hours = {h} must be in (0, 24] h", spec.variable));
-        }
+    if let Some(h) = spec.exposure_hours
+        && !(h.is_finite() && h > 0.0 && h <= 24.0)
+    {
+        return Err(format!("output.evaluate '{}': exposure_hours = {h} must be in (0, 24] h", spec.variable));
     }
     Ok(())
 }

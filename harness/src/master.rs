@@ -171,7 +171,21 @@ impl Master {
             instances.push(fmu.instantiate(name, *v)?);
         }
         let e = &system.experiment;
-        Self::build(resolved, instances, descriptions, signals, e.algorithm, e.start, e.step, system.steps(), e.tolerance, e.extrapolate_inputs, system.output.every.unwrap_or(1), warnings, verbose)
+        Self::build(
+            resolved,
+            instances,
+            descriptions,
+            signals,
+            e.algorithm,
+            e.start,
+            e.step,
+            system.steps(),
+            e.tolerance,
+            e.extrapolate_inputs,
+            system.output.every.unwrap_or(1),
+            warnings,
+            verbose,
+        )
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -486,7 +500,7 @@ impl Master {
             }
             self.guard_sum[g] += v * v;
         }
-        if (k + 1) % GUARD_WINDOW == 0 {
+        if (k + 1).is_multiple_of(GUARD_WINDOW) {
             for g in 0..self.guarded.len() {
                 let ms = self.guard_sum[g] / GUARD_WINDOW as f64;
                 self.guard_sum[g] = 0.0;
@@ -519,7 +533,10 @@ impl Master {
         self.record_row(&mut rec, self.start);
         let bar = if options.progress && self.steps >= 10_000 {
             let b = indicatif::ProgressBar::new(self.steps as u64);
-            b.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps, {elapsed} elapsed, {eta} left").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+            b.set_style(
+                indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps, {elapsed} elapsed, {eta} left")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
             Some(b)
         } else {
             None
@@ -556,10 +573,10 @@ impl Master {
                 self.evaluate_signals(t_next);
                 self.record_row(&mut rec, t_next);
             }
-            if let Some(b) = &bar {
-                if k % 1000 == 0 {
-                    b.set_position(k as u64);
-                }
+            if let Some(b) = &bar
+                && k % 1000 == 0
+            {
+                b.set_position(k as u64);
             }
         }
         if let Some(b) = bar {

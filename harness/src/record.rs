@@ -61,10 +61,10 @@ impl Recording {
 
     pub fn write_csv(&self, path: &Path) -> Result<()> {
         let io = |e| Error::Io { path: path.to_path_buf(), source: e };
-        if let Some(dir) = path.parent() {
-            if !dir.as_os_str().is_empty() {
-                std::fs::create_dir_all(dir).map_err(io)?;
-            }
+        if let Some(dir) = path.parent()
+            && !dir.as_os_str().is_empty()
+        {
+            std::fs::create_dir_all(dir).map_err(io)?;
         }
         let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
         let mut header = String::from("\"time\"");
@@ -102,7 +102,10 @@ impl Recording {
                 let var = x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
                 let min = x.iter().copied().fold(f64::INFINITY, f64::min);
                 let max = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                (name.clone(), Stats { unit: unit.clone().unwrap_or_default(), mean, rms: ms.sqrt(), rms_ac: var.sqrt(), min, max, peak: min.abs().max(max.abs()) })
+                (
+                    name.clone(),
+                    Stats { unit: unit.clone().unwrap_or_default(), mean, rms: ms.sqrt(), rms_ac: var.sqrt(), min, max, peak: min.abs().max(max.abs()) },
+                )
             })
             .collect()
     }

@@ -142,7 +142,10 @@ pub enum SignalSpec {
         offset: f64,
         unit: Option<String>,
     },
-    Constant { value: f64, unit: Option<String> },
+    Constant {
+        value: f64,
+        unit: Option<String>,
+    },
     /// The terrain excitation of the vehicle (fmu_terrain library).
     Terrain(TerrainSpec),
 }

@@ -1,130 +1,189 @@
-//! `harness export-ssp`: the system as an SSP 1.0 package (.ssp: SystemStructure.ssd plus the
-//! FMUs in resources/) with plain component-to-component connections and the parameter values
-//! inline, so that third-party masters run the same vehicle. The built-in terrain becomes a
-//! Terrain.fmu component with the same parameters (the same library computes both); analytic
-//! signal sources have no FMU and are refused by name.
+//! `harness export-ssp`: the system as an SSP 1.0 package, so that third-party masters (libcosim,
+//! FMPy, OMSimulator, ...) run the same vehicle.
+//!
+//! The package (a zip, `.ssp`) holds
+//! - `SystemStructure.ssd`: one `ssd:System` with a `ssd:Component` per FMU instance, plain
+//!   component-to-component `ssd:Connection`s, `ssd:Units` with the SI base-unit exponents taken
+//!   from the FMUs' own UnitDefinitions, and `ssd:DefaultExperiment` (start, stop);
+//! - `resources/<file>.fmu`: each distinct FMU once;
+//! - `resources/<component>.ssv`: the component's parameter values as an SSV 1.0 parameter set,
+//!   referenced from the component's `ssd:ParameterBinding source=...`.
+//!
+//! Why separate .ssv files rather than inline `ssd:ParameterValues`: both are SSP 1.0 and both
+//! are read by libcosim 0.0.6 and FMPy 0.3.32, but a file per component is the form every SSP tool
+//! we know of writes and reads (OMSimulator exports `resources/*.ssv`), and it lets a user swap a
+//! parameter set without touching the SSD. Parameter names are the FMU's variable names (the
+//! standard's rule for component bindings: no prefix). Every bound parameter is also declared as a
+//! connector of kind `parameter` (or `input` for an input's start value) with its type and unit,
+//! so tools that map parameters through connectors find them.
+//!
+//! The built-in terrain becomes a component of the terrain FMU with the same parameters (one
+//! library computes both, so the profile is the same for the same seed). Analytic signal sources
+//! have no FMU and are refused by name. What SSP 1.0 cannot say: the communication step (give it to
+//! the tool when running; libcosim requires it) and the master algorithm or Gauss-Seidel order
+//! (each tool uses its own: libcosim's fixed-step master and FMPy's `simulate_ssp` are Jacobi-type).
+//! A connection gain becomes an `ssc:LinearTransformation`, which libcosim applies and FMPy's
+//! `simulate_ssp` ignores (a warning says so).
 
 use crate::error::{Error, Result};
-use crate::fmu::{ModelDescription, VarType};
-use crate::source::SignalSpec;
-use crate::system::{System, Value};
+use crate::fmu::{Causality, ModelDescription, VarType};
+use crate::source::{Signal, SignalSpec};
+use crate::system::{Endpoint, System, Value};
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
+use std::collections::BTreeMap;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;").replace('\'', "&apos;")
+pub const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
+pub const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
+pub const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+
+/// SI base-unit exponents and factor/offset of one unit, as FMI 2.0 and SSP 1.0 both write them.
+#[derive(Debug, Clone, PartialEq)]
+struct BaseUnit(Vec<(String, String)>);
+
+/// One connector of a component: FMU variable name, SSP kind, type, unit.
+#[derive(Debug, Clone)]
+struct Connector {
+    name: String,
+    kind: &'static str,
+    ty: VarType,
+    unit: Option<String>,
 }
 
-/// A component of the package: name, FMU path, parameter values.
 struct Component {
     name: String,
-    fmu: std::path::PathBuf,
+    fmu: PathBuf,
+    description: ModelDescription,
+    units: BTreeMap<String, BaseUnit>,
     parameters: Vec<(String, Value)>,
+    connectors: Vec<Connector>,
 }
 
-/// The terrain signal's parameters as the terrain FMU's variables.
-fn terrain_parameters(name: &str, spec: &crate::source::TerrainSpec) -> Result<Vec<(String, Value)>> {
-    let m = spec.model(name).map_err(Error::Other)?;
-    Ok(vec![
-        ("profile".into(), Value::Integer(m.profile)),
-        ("seed".into(), Value::Integer(m.seed)),
-        ("speed".into(), Value::Real(m.speed)),
-        ("wheelbase".into(), Value::Real(m.wheelbase)),
-        ("x_start".into(), Value::Real(m.x_start)),
-        ("psd_scale".into(), Value::Real(m.psd_scale)),
-        ("n_min".into(), Value::Real(m.n_min)),
-        ("n_max".into(), Value::Real(m.n_max)),
-        ("length".into(), Value::Real(m.length)),
-        ("custom_n0".into(), Value::Real(m.custom_n0)),
-        ("custom_s0".into(), Value::Real(m.custom_s0)),
-        ("custom_w1".into(), Value::Real(m.custom_w1)),
-        ("custom_w2".into(), Value::Real(m.custom_w2)),
-        ("plank_position".into(), Value::Real(m.plank_position)),
-        ("plank_height".into(), Value::Real(m.plank_height)),
-        ("plank_length".into(), Value::Real(m.plank_length)),
-        ("plank_edge".into(), Value::Real(m.plank_edge)),
-    ])
-}
-
-fn value_xml(v: &Value) -> String {
-    match v {
-        Value::Real(x) => format!("<ssv:Real value=\"{x:?}\"/>"),
-        Value::Integer(i) => format!("<ssv:Integer value=\"{i}\"/>"),
-        Value::Boolean(b) => format!("<ssv:Boolean value=\"{b}\"/>"),
-        Value::String(s) => format!("<ssv:String value=\"{}\"/>", xml_escape(s)),
-    }
-}
-
-/// Writes `out` (.ssp). `terrain_fmu` is the Terrain.fmu that replaces built-in terrain signals.
-pub fn export(system: &System, terrain_fmu: &Path, out: &Path) -> Result<()> {
+/// Writes `out` (.ssp) for `system`. `terrain_fmu` is the terrain FMU that replaces built-in
+/// terrain signals. Returns the warnings (also printed): what a consumer may not honour.
+pub fn export(system: &System, terrain_fmu: &Path, out: &Path) -> Result<Vec<String>> {
     let err = |p: String| Error::System { file: system.file.clone(), problem: p };
-    // Check the system first, exactly as a run would (names, causality, types, units).
-    let master = crate::master::Master::new(system)?;
-    drop(master);
+    let mut warnings = Vec::new();
 
+    // Resolve the system exactly as a run does (names, causality, types, units, parameter
+    // ranges), from the model descriptions only: no FMU code is loaded.
     let mut components = Vec::new();
-    for (name, inst) in &system.instances {
-        let (md, _dir) = crate::fmu::read_description(&inst.fmu)?;
-        let mut flat = Vec::new();
-        flatten("", &inst.parameters, &mut flat);
-        let mut params = Vec::new();
-        for (var, value) in flat {
-            let ty = md.variable(&var).map(|v| v.ty).ok_or_else(|| err(format!("instance '{name}': no variable '{var}'")))?;
-            let typed = typed(&value, ty).ok_or_else(|| err(format!("instance '{name}': '{var}' has the wrong type")))?;
-            params.push((var, typed));
-        }
-        components.push(Component { name: name.clone(), fmu: inst.fmu.clone(), parameters: params });
+    for (name, spec) in &system.instances {
+        let (description, dir) = crate::fmu::read_description(&spec.fmu)?;
+        let units = unit_definitions(dir.path(), &spec.fmu)?;
+        components.push(Component { name: name.clone(), fmu: spec.fmu.clone(), description, units, parameters: Vec::new(), connectors: Vec::new() });
     }
-    for (name, sig) in &system.signals {
-        match sig {
-            SignalSpec::Terrain(t) => {
-                if !terrain_fmu.is_file() {
-                    return Err(err(format!("signal '{name}' becomes a Terrain.fmu component, but {} does not exist (build it with `cargo xtask fmu`, or pass --terrain-fmu)", terrain_fmu.display())));
+    let mut ports = Vec::new();
+    for (name, spec) in &system.signals {
+        ports.push(Signal::new(spec, name, system.experiment.start).map_err(&err)?.ports());
+    }
+    let refs: Vec<&ModelDescription> = components.iter().map(|c| &c.description).collect();
+    let resolved = system.resolve(&refs, &ports)?;
+    warnings.extend(resolved.warnings.iter().cloned());
+    for (c, params) in components.iter_mut().zip(&resolved.parameters) {
+        c.parameters = params.iter().map(|(i, v)| (c.description.variables[*i].name.clone(), v.clone())).collect();
+    }
+
+    // Signal sources: the terrain becomes a terrain-FMU component; nothing else has an FMU.
+    for (name, spec) in &system.signals {
+        let SignalSpec::Terrain(t) = spec else {
+            return Err(err(format!("signal '{name}' is a built-in analytic source with no FMU: an SSP package can hold FMU instances and the terrain only")));
+        };
+        if !terrain_fmu.is_file() {
+            return Err(err(format!(
+                "signal '{name}' becomes a terrain-FMU component, but {} does not exist (build it with `cargo xtask fmu`, or pass --terrain-fmu)",
+                terrain_fmu.display()
+            )));
+        }
+        let (description, dir) = crate::fmu::read_description(terrain_fmu)?;
+        let units = unit_definitions(dir.path(), terrain_fmu)?;
+        let mut parameters = Vec::new();
+        for (var, value) in terrain_parameters(&t.model(name).map_err(&err)?) {
+            match description.variable(var) {
+                Some(v) if v.causality == Causality::Parameter && v.ty == value_type(&value) => parameters.push((var.to_string(), value)),
+                _ => {
+                    return Err(err(format!(
+                        "signal '{name}': the terrain FMU {} has no {} parameter '{var}' (is it the project's Terrain.fmu?)",
+                        terrain_fmu.display(),
+                        value_type(&value).name()
+                    )));
                 }
-                components.push(Component { name: name.clone(), fmu: terrain_fmu.to_path_buf(), parameters: terrain_parameters(name, t)? });
             }
-            _ => return Err(err(format!("signal '{name}' is a built-in analytic source with no FMU; SSP export supports FMU instances and the terrain"))),
         }
+        components.push(Component { name: name.clone(), fmu: terrain_fmu.to_path_buf(), description, units, parameters, connectors: Vec::new() });
     }
 
-    // Connectors per component: the connected variables, with their causality and type.
-    let mut descriptions: Vec<(String, ModelDescription)> = Vec::new();
-    for c in &components {
-        let (md, _dir) = crate::fmu::read_description(&c.fmu)?;
-        descriptions.push((c.name.clone(), md));
-    }
-    let split = |s: &str| -> Result<(String, String)> {
-        let (a, b) = s.split_once('.').ok_or_else(|| err(format!("'{s}' must be '<component>.<variable>'")))?;
-        Ok((a.to_string(), b.to_string()))
-    };
+    // Connections, by component and variable name (component names contain no '.').
     let mut connections = Vec::new();
-    let mut connectors: std::collections::BTreeMap<String, Vec<(String, &'static str, VarType)>> = Default::default();
-    for c in &system.connections {
-        let (fe, fv) = split(&c.from)?;
-        let (te, tv) = split(&c.to)?;
-        for (e, v, kind) in [(&fe, &fv, "output"), (&te, &tv, "input")] {
-            let md = &descriptions.iter().find(|(n, _)| n == e).ok_or_else(|| err(format!("no component '{e}'")))?.1;
-            let ty = md.variable(v).map(|x| x.ty).ok_or_else(|| err(format!("component '{e}' has no variable '{v}'")))?;
-            let list = connectors.entry(e.clone()).or_default();
-            if !list.iter().any(|(n, _, _)| n == v) {
-                list.push((v.clone(), kind, ty));
+    for (spec, c) in system.connections.iter().zip(&resolved.connections) {
+        let (from_c, from_v) = spec.from.split_once('.').ok_or_else(|| err(format!("'{}' must be '<component>.<variable>'", spec.from)))?;
+        let (to_c, to_v) = spec.to.split_once('.').ok_or_else(|| err(format!("'{}' must be '<component>.<variable>'", spec.to)))?;
+        for (comp, var, kind) in [(from_c, from_v, "output"), (to_c, to_v, "input")] {
+            let component = components.iter_mut().find(|x| x.name == comp).ok_or_else(|| err(format!("no component '{comp}'")))?;
+            let v = component.description.variable(var).ok_or_else(|| {
+                // Only a signal port can be missing here: the FMU instances were resolved above.
+                err(format!("connection {}: the FMU {} of '{comp}' has no variable '{var}'", c.label, component.fmu.display()))
+            })?;
+            if matches!(c.from, Endpoint::Signal { .. }) && kind == "output" && v.causality != Causality::Output {
+                return Err(err(format!("connection {}: '{var}' of {} is not an output", c.label, component.fmu.display())));
+            }
+            let (ty, unit) = (v.ty, v.unit.clone());
+            add_connector(component, var, kind, ty, unit);
+        }
+        if c.gain != 1.0 {
+            warnings.push(format!("connection {}: gain {} is written as ssc:LinearTransformation; libcosim applies it, FMPy's simulate_ssp ignores it", c.label, c.gain));
+        }
+        connections.push((from_c.to_string(), from_v.to_string(), to_c.to_string(), to_v.to_string(), c.gain));
+    }
+    // The recorded outputs become connectors too: a master that records connectors only (FMPy's
+    // simulate_ssp) then has the same results to show.
+    for (recorded, _) in &resolved.recorded {
+        let Some((comp, var)) = recorded.split_once('.') else { continue };
+        let Some(component) = components.iter_mut().find(|x| x.name == comp) else { continue };
+        if let Some(v) = component.description.variable(var).filter(|v| v.causality == Causality::Output).cloned() {
+            add_connector(component, var, "output", v.ty, v.unit.clone());
+        }
+    }
+    for c in components.iter_mut() {
+        for (p, _) in c.parameters.clone() {
+            let v = c.description.variable(&p).cloned().ok_or_else(|| err(format!("component '{}': no variable '{p}'", c.name)))?;
+            match v.causality {
+                Causality::Parameter => add_connector(c, &p, "parameter", v.ty, v.unit.clone()),
+                Causality::Input => add_connector(c, &p, "input", v.ty, v.unit.clone()),
+                // A settable local start value has no SSP connector kind; the binding by name suffices.
+                _ => {}
             }
         }
-        connections.push((fe, fv, te, tv, c.gain));
     }
 
-    let name = system.name.clone().unwrap_or_else(|| system.file.file_stem().map_or("system".into(), |s| s.to_string_lossy().into_owned()));
-    let mut ssd = String::new();
-    ssd.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    ssd.push_str(&format!(
-        "<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{0}\" generationTool=\"harness {1}\">\n  <ssd:System name=\"{0}\">\n    <ssd:Elements>\n",
-        xml_escape(&name),
-        env!("CARGO_PKG_VERSION")
-    ));
-    let mut packaged: Vec<(String, std::path::PathBuf)> = Vec::new();
+    // Units: those the connectors use, with the definitions of the FMU that declares them.
+    let mut units: BTreeMap<String, BaseUnit> = BTreeMap::new();
+    for c in components.iter_mut() {
+        for k in c.connectors.iter_mut() {
+            let Some(u) = k.unit.clone() else { continue };
+            match c.units.get(&u) {
+                None => {
+                    warnings.push(format!("component '{}': unit '{u}' of '{}' has no UnitDefinition in {}; the connector is written without a unit", c.name, k.name, c.fmu.display()));
+                    k.unit = None;
+                }
+                Some(def) => match units.get(&u) {
+                    Some(prev) if prev != def => {
+                        return Err(err(format!("unit '{u}' is defined differently by {} ({def:?}) and another FMU ({prev:?})", c.fmu.display())));
+                    }
+                    _ => {
+                        units.insert(u, def.clone());
+                    }
+                },
+            }
+        }
+    }
+
+    // FMU files: one copy per distinct file; distinct files with the same name get a prefix.
+    let mut packaged: Vec<(String, PathBuf)> = Vec::new();
+    let mut sources = Vec::new();
     for c in &components {
         let file = c.fmu.file_name().map_or("model.fmu".into(), |f| f.to_string_lossy().into_owned());
-        // One copy per distinct FMU file; distinct files with the same name get a prefix.
         let entry = match packaged.iter().find(|(_, p)| p == &c.fmu) {
             Some((e, _)) => e.clone(),
             None => {
@@ -136,80 +195,269 @@ pub fn export(system: &System, terrain_fmu: &Path, out: &Path) -> Result<()> {
                 e
             }
         };
-        ssd.push_str(&format!("      <ssd:Component name=\"{}\" type=\"application/x-fmu-sharedlibrary\" source=\"{}\">\n", xml_escape(&c.name), xml_escape(&entry)));
-        if let Some(list) = connectors.get(&c.name) {
-            ssd.push_str("        <ssd:Connectors>\n");
-            for (v, kind, ty) in list {
-                ssd.push_str(&format!("          <ssd:Connector name=\"{}\" kind=\"{kind}\"><ssc:{}/></ssd:Connector>\n", xml_escape(v), ty.name()));
-            }
-            ssd.push_str("        </ssd:Connectors>\n");
-        }
-        if !c.parameters.is_empty() {
-            ssd.push_str(&format!(
-                "        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            <ssd:ParameterValues>\n              <ssv:ParameterSet version=\"1.0\" name=\"{}\">\n                <ssv:Parameters>\n",
-                xml_escape(&c.name)
-            ));
-            for (p, v) in &c.parameters {
-                ssd.push_str(&format!("                  <ssv:Parameter name=\"{}\">{}</ssv:Parameter>\n", xml_escape(p), value_xml(v)));
-            }
-            ssd.push_str("                </ssv:Parameters>\n              </ssv:ParameterSet>\n            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n        </ssd:ParameterBindings>\n");
-        }
-        ssd.push_str("      </ssd:Component>\n");
+        sources.push(entry);
     }
-    ssd.push_str("    </ssd:Elements>\n    <ssd:Connections>\n");
-    for (fe, fv, te, tv, gain) in &connections {
-        let open = format!(
-            "      <ssd:Connection startElement=\"{}\" startConnector=\"{}\" endElement=\"{}\" endConnector=\"{}\"",
-            xml_escape(fe),
-            xml_escape(fv),
-            xml_escape(te),
-            xml_escape(tv)
-        );
-        match gain {
-            Some(g) if *g != 1.0 => ssd.push_str(&format!("{open}>\n        <ssc:LinearTransformation factor=\"{g:?}\" offset=\"0.0\"/>\n      </ssd:Connection>\n")),
-            _ => ssd.push_str(&format!("{open}/>\n")),
-        }
+
+    let name = system.name.clone().unwrap_or_else(|| system.file.file_stem().map_or("system".into(), |s| s.to_string_lossy().into_owned()));
+    let ssd = write_ssd(&name, system, &components, &sources, &connections, &units).map_err(|e| Error::Other(format!("writing SystemStructure.ssd: {e}")))?;
+    let mut ssvs = Vec::new();
+    for c in components.iter().filter(|c| !c.parameters.is_empty()) {
+        let xml = write_ssv(c).map_err(|e| Error::Other(format!("writing the parameter set of '{}': {e}", c.name)))?;
+        ssvs.push((ssv_entry(&c.name), xml));
     }
-    ssd.push_str("    </ssd:Connections>\n  </ssd:System>\n");
-    ssd.push_str(&format!("  <ssd:DefaultExperiment startTime=\"{:?}\" stopTime=\"{:?}\"/>\n", system.experiment.start, system.experiment.stop));
-    ssd.push_str("</ssd:SystemStructureDescription>\n");
 
     let io = |e: std::io::Error| Error::Io { path: out.to_path_buf(), source: e };
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io)?;
     }
     let mut z = zip::ZipWriter::new(std::fs::File::create(out).map_err(io)?);
-    let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let deflated = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    // FMUs are zip files already: store them.
+    let stored = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     let zerr = |e: zip::result::ZipError| Error::Other(format!("{}: {e}", out.display()));
-    z.start_file("SystemStructure.ssd", opts).map_err(zerr)?;
-    z.write_all(ssd.as_bytes()).map_err(io)?;
+    z.start_file("SystemStructure.ssd", deflated).map_err(zerr)?;
+    z.write_all(&ssd).map_err(io)?;
+    for (entry, xml) in &ssvs {
+        z.start_file(entry.as_str(), deflated).map_err(zerr)?;
+        z.write_all(xml).map_err(io)?;
+    }
     for (entry, path) in &packaged {
         let bytes = std::fs::read(path).map_err(|e| Error::Io { path: path.clone(), source: e })?;
-        // FMUs are zip files already: store them.
-        z.start_file(entry.as_str(), zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored)).map_err(zerr)?;
+        z.start_file(entry.as_str(), stored).map_err(zerr)?;
         z.write_all(&bytes).map_err(io)?;
     }
     z.finish().map_err(zerr)?;
-    Ok(())
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(warnings)
 }
 
-fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
-    for (k, v) in table {
-        let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
-        match v {
-            toml::Value::Table(t) => flatten(&name, t, out),
-            other => out.push((name, other.clone())),
+fn ssv_entry(component: &str) -> String {
+    format!("resources/{component}.ssv")
+}
+
+fn add_connector(c: &mut Component, var: &str, kind: &'static str, ty: VarType, unit: Option<String>) {
+    if !c.connectors.iter().any(|k| k.name == var) {
+        c.connectors.push(Connector { name: var.to_string(), kind, ty, unit });
+    }
+}
+
+fn value_type(v: &Value) -> VarType {
+    match v {
+        Value::Real(_) => VarType::Real,
+        Value::Integer(_) => VarType::Integer,
+        Value::Boolean(_) => VarType::Boolean,
+        Value::String(_) => VarType::String,
+    }
+}
+
+/// Every parameter of the terrain model, so the component reproduces the built-in terrain even if
+/// the FMU's start values were to change.
+fn terrain_parameters(m: &fmu_terrain::TerrainFmu) -> Vec<(&'static str, Value)> {
+    let r = Value::Real;
+    vec![
+        ("profile", Value::Integer(m.profile)),
+        ("seed", Value::Integer(m.seed)),
+        ("speed", r(m.speed)),
+        ("wheelbase", r(m.wheelbase)),
+        ("x_start", r(m.x_start)),
+        ("psd_scale", r(m.psd_scale)),
+        ("n_min", r(m.n_min)),
+        ("n_max", r(m.n_max)),
+        ("length", r(m.length)),
+        ("custom_n0", r(m.custom_n0)),
+        ("custom_s0", r(m.custom_s0)),
+        ("custom_w1", r(m.custom_w1)),
+        ("custom_w2", r(m.custom_w2)),
+        ("plank_position", r(m.plank_position)),
+        ("plank_height", r(m.plank_height)),
+        ("plank_length", r(m.plank_length)),
+        ("plank_edge", r(m.plank_edge)),
+    ]
+}
+
+/// `<UnitDefinitions>` of an unpacked FMU: unit name -> BaseUnit attributes.
+fn unit_definitions(dir: &Path, fmu: &Path) -> Result<BTreeMap<String, BaseUnit>> {
+    let file = dir.join("modelDescription.xml");
+    let text = std::fs::read_to_string(&file).map_err(|e| Error::Io { path: fmu.join("modelDescription.xml"), source: e })?;
+    let bad = |p: String| Error::Description { file: format!("{}/modelDescription.xml", fmu.display()), problem: p };
+    let mut reader = quick_xml::Reader::from_str(&text);
+    let mut units = BTreeMap::new();
+    let mut current: Option<String> = None;
+    loop {
+        let event = reader.read_event().map_err(|e| bad(format!("{e}")))?;
+        let (e, empty) = match &event {
+            Event::Start(e) => (e, false),
+            Event::Empty(e) => (e, true),
+            Event::End(e) if e.name().as_ref() == b"Unit" => {
+                current = None;
+                continue;
+            }
+            Event::Eof => break,
+            _ => continue,
+        };
+        let attrs = || -> Result<Vec<(String, String)>> {
+            let mut v = Vec::new();
+            for a in e.attributes() {
+                let a = a.map_err(|x| bad(format!("{x}")))?;
+                let value = a.unescape_value().map_err(|x| bad(format!("{x}")))?;
+                v.push((String::from_utf8_lossy(a.key.as_ref()).into_owned(), value.into_owned()));
+            }
+            Ok(v)
+        };
+        match e.name().as_ref() {
+            b"Unit" => {
+                let name = attrs()?.into_iter().find(|(k, _)| k == "name").map(|(_, v)| v).ok_or_else(|| bad("a <Unit> without a name".into()))?;
+                units.insert(name.clone(), BaseUnit(Vec::new()));
+                current = if empty { None } else { Some(name) };
+            }
+            b"BaseUnit" => {
+                if let Some(u) = &current {
+                    let mut a = attrs()?;
+                    a.sort();
+                    units.insert(u.clone(), BaseUnit(a));
+                }
+            }
+            _ => {}
         }
     }
+    Ok(units)
 }
 
-fn typed(v: &toml::Value, ty: VarType) -> Option<Value> {
-    match (ty, v) {
-        (VarType::Real, toml::Value::Float(x)) => Some(Value::Real(*x)),
-        (VarType::Real, toml::Value::Integer(i)) => Some(Value::Real(*i as f64)),
-        (VarType::Integer | VarType::Enumeration, toml::Value::Integer(i)) => i32::try_from(*i).ok().map(Value::Integer),
-        (VarType::Boolean, toml::Value::Boolean(b)) => Some(Value::Boolean(*b)),
-        (VarType::String, toml::Value::String(s)) => Some(Value::String(s.clone())),
-        _ => None,
+/// A small XML writer over quick-xml: elements with escaped attributes, indented.
+struct Xml(quick_xml::Writer<Vec<u8>>);
+
+impl Xml {
+    fn new() -> std::io::Result<Xml> {
+        let mut w = quick_xml::Writer::new_with_indent(Vec::new(), b' ', 2);
+        w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+        Ok(Xml(w))
     }
+    fn start(tag: &str, attrs: &[(&str, &str)]) -> BytesStart<'static> {
+        let mut e = BytesStart::new(tag.to_string());
+        for a in attrs {
+            e.push_attribute(*a);
+        }
+        e
+    }
+    fn open(&mut self, tag: &str, attrs: &[(&str, &str)]) -> std::io::Result<()> {
+        self.0.write_event(Event::Start(Self::start(tag, attrs)))
+    }
+    fn empty(&mut self, tag: &str, attrs: &[(&str, &str)]) -> std::io::Result<()> {
+        self.0.write_event(Event::Empty(Self::start(tag, attrs)))
+    }
+    fn close(&mut self, tag: &str) -> std::io::Result<()> {
+        self.0.write_event(Event::End(BytesEnd::new(tag.to_string())))
+    }
+    fn finish(self) -> Vec<u8> {
+        let mut v = self.0.into_inner();
+        v.push(b'\n');
+        v
+    }
+}
+
+/// Shortest text that reads back to the same f64 (valid xs:double).
+fn real(x: f64) -> String {
+    format!("{x:?}")
+}
+
+fn write_units(x: &mut Xml, tag: &str, units: &BTreeMap<String, BaseUnit>) -> std::io::Result<()> {
+    if units.is_empty() {
+        return Ok(());
+    }
+    x.open(tag, &[])?;
+    for (name, base) in units {
+        x.open("ssc:Unit", &[("name", name)])?;
+        let attrs: Vec<(&str, &str)> = base.0.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+        x.empty("ssc:BaseUnit", &attrs)?;
+        x.close("ssc:Unit")?;
+    }
+    x.close(tag)
+}
+
+fn write_ssd(name: &str, system: &System, components: &[Component], sources: &[String], connections: &[(String, String, String, String, f64)], units: &BTreeMap<String, BaseUnit>) -> std::io::Result<Vec<u8>> {
+    let mut x = Xml::new()?;
+    let tool = format!("harness {}", env!("CARGO_PKG_VERSION"));
+    x.open("ssd:SystemStructureDescription", &[("xmlns:ssd", NS_SSD), ("xmlns:ssc", NS_SSC), ("xmlns:ssv", NS_SSV), ("version", "1.0"), ("name", name), ("generationTool", &tool)])?;
+    let mut sys_attrs = vec![("name", name)];
+    if let Some(d) = &system.description {
+        sys_attrs.push(("description", d.as_str()));
+    }
+    x.open("ssd:System", &sys_attrs)?;
+    x.open("ssd:Elements", &[])?;
+    for (c, source) in components.iter().zip(sources) {
+        // Our FMUs and pythonfmu's are co-simulation only: say so, so tools do not try ME.
+        x.open("ssd:Component", &[("name", &c.name), ("type", "application/x-fmu-sharedlibrary"), ("source", source), ("implementation", "CoSimulation")])?;
+        if !c.connectors.is_empty() {
+            x.open("ssd:Connectors", &[])?;
+            for k in &c.connectors {
+                x.open("ssd:Connector", &[("name", &k.name), ("kind", k.kind)])?;
+                let ty = format!("ssc:{}", k.ty.name());
+                match (&k.unit, k.ty) {
+                    (Some(u), VarType::Real) => x.empty(&ty, &[("unit", u)])?,
+                    _ => x.empty(&ty, &[])?,
+                }
+                x.close("ssd:Connector")?;
+            }
+            x.close("ssd:Connectors")?;
+        }
+        if !c.parameters.is_empty() {
+            x.open("ssd:ParameterBindings", &[])?;
+            x.empty("ssd:ParameterBinding", &[("type", "application/x-ssp-parameter-set"), ("source", &ssv_entry(&c.name))])?;
+            x.close("ssd:ParameterBindings")?;
+        }
+        x.close("ssd:Component")?;
+    }
+    x.close("ssd:Elements")?;
+    if !connections.is_empty() {
+        x.open("ssd:Connections", &[])?;
+        for (fc, fv, tc, tv, gain) in connections {
+            let attrs = [("startElement", fc.as_str()), ("startConnector", fv.as_str()), ("endElement", tc.as_str()), ("endConnector", tv.as_str())];
+            if *gain == 1.0 {
+                x.empty("ssd:Connection", &attrs)?;
+            } else {
+                x.open("ssd:Connection", &attrs)?;
+                x.empty("ssc:LinearTransformation", &[("factor", &real(*gain)), ("offset", "0.0")])?;
+                x.close("ssd:Connection")?;
+            }
+        }
+        x.close("ssd:Connections")?;
+    }
+    x.close("ssd:System")?;
+    write_units(&mut x, "ssd:Units", units)?;
+    x.empty("ssd:DefaultExperiment", &[("startTime", &real(system.experiment.start)), ("stopTime", &real(system.experiment.stop))])?;
+    x.close("ssd:SystemStructureDescription")?;
+    Ok(x.finish())
+}
+
+fn write_ssv(c: &Component) -> std::io::Result<Vec<u8>> {
+    let mut x = Xml::new()?;
+    x.open("ssv:ParameterSet", &[("xmlns:ssv", NS_SSV), ("xmlns:ssc", NS_SSC), ("version", "1.0"), ("name", &c.name)])?;
+    x.open("ssv:Parameters", &[])?;
+    let mut used = BTreeMap::new();
+    for (p, v) in &c.parameters {
+        x.open("ssv:Parameter", &[("name", p)])?;
+        match v {
+            Value::Real(r) => {
+                // The unit is written only where the FMU defines it, so the set is self-contained.
+                let unit = c.description.variable(p).and_then(|v| v.unit.clone()).filter(|u| c.units.contains_key(u));
+                match unit {
+                    Some(u) => {
+                        x.empty("ssv:Real", &[("value", &real(*r)), ("unit", &u)])?;
+                        used.insert(u.clone(), c.units[&u].clone());
+                    }
+                    None => x.empty("ssv:Real", &[("value", &real(*r))])?,
+                }
+            }
+            Value::Integer(i) => x.empty("ssv:Integer", &[("value", &i.to_string())])?,
+            Value::Boolean(b) => x.empty("ssv:Boolean", &[("value", if *b { "true" } else { "false" })])?,
+            Value::String(s) => x.empty("ssv:String", &[("value", s)])?,
+        }
+        x.close("ssv:Parameter")?;
+    }
+    x.close("ssv:Parameters")?;
+    write_units(&mut x, "ssv:Units", &used)?;
+    x.close("ssv:ParameterSet")?;
+    Ok(x.finish())
 }

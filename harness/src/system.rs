@@ -192,9 +192,10 @@ impl System {
             };
             let in_table = |doc: &toml::Table, section: &str| doc.get(section).and_then(|t| t.as_table()).is_some_and(|t| t.contains_key(comp));
             let target = if in_table(&doc, "instances") {
-                doc.get_mut("instances").and_then(|t| t.get_mut(comp)).and_then(|t| t.as_table_mut()).map(|t| {
-                    t.entry("parameters").or_insert_with(|| toml::Value::Table(Default::default()))
-                })
+                doc.get_mut("instances")
+                    .and_then(|t| t.get_mut(comp))
+                    .and_then(|t| t.as_table_mut())
+                    .map(|t| t.entry("parameters").or_insert_with(|| toml::Value::Table(Default::default())))
             } else if in_table(&doc, "signals") {
                 doc.get_mut("signals").and_then(|t| t.get_mut(comp))
             } else {
@@ -245,10 +246,10 @@ impl System {
         if n > 1e9 {
             return Err(self.err(format!("(stop - start) / step = {n:e} communication steps is more than the 1e9 allowed")));
         }
-        if let Some(t) = e.tolerance {
-            if !finite_pos(t) {
-                return Err(self.err(format!("experiment.tolerance = {t} must be > 0")));
-            }
+        if let Some(t) = e.tolerance
+            && !finite_pos(t)
+        {
+            return Err(self.err(format!("experiment.tolerance = {t} must be > 0")));
         }
         if self.output.every == Some(0) {
             return Err(self.err("output.every = 0: must be at least 1 (record every n-th communication point)".into()));
@@ -293,21 +294,29 @@ impl System {
                 let settable = match v.causality {
                     Causality::Parameter => v.variability != Variability::Constant,
                     Causality::Input => true,
-                    _ => v.variability != Variability::Constant && v.initial.is_some_and(|i| i != crate::fmu::description::Initial::Calculated) && v.start.is_some(),
+                    _ => {
+                        v.variability != Variability::Constant
+                            && v.initial.is_some_and(|i| i != crate::fmu::description::Initial::Calculated)
+                            && v.start.is_some()
+                    }
                 };
                 if !settable {
-                    return Err(self.err(format!("instance '{name}': '{var}' is a {} {} variable and cannot be set", v.variability.name(), v.causality.name())));
+                    return Err(self.err(format!(
+                        "instance '{name}': '{var}' is a {} {} variable and cannot be set",
+                        v.variability.name(),
+                        v.causality.name()
+                    )));
                 }
                 let typed = typed_value(&value, v.ty).map_err(|why| self.err(format!("instance '{name}': parameter '{var}' ({}): {why}", v.ty.name())))?;
-                if let Value::Real(x) = typed {
-                    if v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m) {
-                        return Err(self.err(format!(
-                            "instance '{name}': parameter '{var}' = {x} is outside its declared range [{}, {}]{}",
-                            v.min.map_or("-inf".into(), |m| m.to_string()),
-                            v.max.map_or("+inf".into(), |m| m.to_string()),
-                            v.unit.as_deref().map_or(String::new(), |u| format!(" {u}"))
-                        )));
-                    }
+                if let Value::Real(x) = typed
+                    && (v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m))
+                {
+                    return Err(self.err(format!(
+                        "instance '{name}': parameter '{var}' = {x} is outside its declared range [{}, {}]{}",
+                        v.min.map_or("-inf".into(), |m| m.to_string()),
+                        v.max.map_or("+inf".into(), |m| m.to_string()),
+                        v.unit.as_deref().map_or(String::new(), |u| format!(" {u}"))
+                    )));
                 }
                 list.push((idx, typed));
             }
@@ -372,18 +381,23 @@ impl System {
             }
             match (&funit, &tunit) {
                 (Some(a), Some(b)) if a != b => {
-                    return Err(self.err(format!("connection {label}: unit mismatch, '{}' is in {a} but '{}' is in {b} (convert inside the FMU; no unit conversion is done)", c.from, c.to)));
+                    return Err(self.err(format!(
+                        "connection {label}: unit mismatch, '{}' is in {a} but '{}' is in {b} (convert inside the FMU; no unit conversion is done)",
+                        c.from, c.to
+                    )));
                 }
-                (Some(_), None) | (None, Some(_)) => warnings.push(format!("connection {label}: only one side declares a unit ({})", funit.as_deref().or(tunit.as_deref()).unwrap_or(""))),
+                (Some(_), None) | (None, Some(_)) => {
+                    warnings.push(format!("connection {label}: only one side declares a unit ({})", funit.as_deref().or(tunit.as_deref()).unwrap_or("")))
+                }
                 _ => {}
             }
             if c.gain.is_some() && fty != VarType::Real {
                 return Err(self.err(format!("connection {label}: gain applies to Real connections only")));
             }
-            if let Some(g) = c.gain {
-                if !g.is_finite() {
-                    return Err(self.err(format!("connection {label}: gain = {g} must be finite")));
-                }
+            if let Some(g) = c.gain
+                && !g.is_finite()
+            {
+                return Err(self.err(format!("connection {label}: gain = {g} must be finite")));
             }
             if let Some(prev) = driven.insert((ti, tv), label.clone()) {
                 return Err(self.err(format!("input '{}' is driven by two connections: {prev} and {label}", c.to)));
@@ -429,7 +443,10 @@ impl System {
                     if signal_names.contains(n) {
                         continue; // sources are evaluated when read; their place in the order is irrelevant
                     }
-                    let i = instance_names.iter().position(|x| x == n).ok_or_else(|| self.err(format!("experiment.order names '{n}', which is not an instance")))?;
+                    let i = instance_names
+                        .iter()
+                        .position(|x| x == n)
+                        .ok_or_else(|| self.err(format!("experiment.order names '{n}', which is not an instance")))?;
                     if order.contains(&i) {
                         return Err(self.err(format!("experiment.order names '{n}' twice")));
                     }
@@ -452,10 +469,11 @@ impl System {
 fn upstream_first(n: usize, connections: &[Connection]) -> Vec<usize> {
     let mut deps: Vec<Vec<usize>> = vec![Vec::new(); n];
     for c in connections {
-        if let Endpoint::Fmu { instance, .. } = c.from {
-            if instance != c.to_instance && !deps[c.to_instance].contains(&instance) {
-                deps[c.to_instance].push(instance);
-            }
+        if let Endpoint::Fmu { instance, .. } = c.from
+            && instance != c.to_instance
+            && !deps[c.to_instance].contains(&instance)
+        {
+            deps[c.to_instance].push(instance);
         }
     }
     let mut order = Vec::with_capacity(n);

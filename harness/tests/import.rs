@@ -98,7 +98,10 @@ fn load_xml(name: &str, xml: &str) -> String {
 fn other_fmi_versions_and_model_exchange_are_refused_by_name() {
     let e = load_xml("fmi1", r#"<fmiModelDescription fmiVersion="1.0" modelName="a" modelIdentifier="a" guid="g"><ModelVariables/></fmiModelDescription>"#);
     assert!(e.contains("fmi1.fmu/modelDescription.xml") && e.contains("FMI 1.0 is not supported"), "{e}");
-    let e = load_xml("fmi3", &format!(r#"<fmiModelDescription fmiVersion="3.0" modelName="a" instantiationToken="g"><CoSimulation modelIdentifier="a"/>{XML_TAIL}"#));
+    let e = load_xml(
+        "fmi3",
+        &format!(r#"<fmiModelDescription fmiVersion="3.0" modelName="a" instantiationToken="g"><CoSimulation modelIdentifier="a"/>{XML_TAIL}"#),
+    );
     assert!(e.contains("fmi3.fmu/modelDescription.xml") && e.contains("FMI 3.0 is not supported"), "{e}");
     let e = load_xml("me", &format!(r#"<fmiModelDescription fmiVersion="2.0" modelName="a" guid="g"><ModelExchange modelIdentifier="a"/>{XML_TAIL}"#));
     assert!(e.contains("me.fmu/modelDescription.xml") && e.contains("Model Exchange FMU only"), "{e}");
@@ -108,7 +111,10 @@ fn other_fmi_versions_and_model_exchange_are_refused_by_name() {
 fn malformed_descriptions_are_refused_with_the_problem() {
     let e = load_xml("unclosed", r#"<fmiModelDescription fmiVersion="2.0" modelName="a" guid="g"><CoSimulation modelIdentifier="a"/><ModelVariables>"#);
     assert!(e.contains("unclosed.fmu/modelDescription.xml") && e.contains("ends inside <ModelVariables>"), "{e}");
-    let e = load_xml("mismatch", r#"<fmiModelDescription fmiVersion="2.0" modelName="a" guid="g"><CoSimulation modelIdentifier="a"></ModelVariables></fmiModelDescription>"#);
+    let e = load_xml(
+        "mismatch",
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="a" guid="g"><CoSimulation modelIdentifier="a"></ModelVariables></fmiModelDescription>"#,
+    );
     assert!(e.contains("malformed XML"), "{e}");
     let e = load_xml(
         "novr",

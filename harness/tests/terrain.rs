@@ -25,7 +25,8 @@ fn plank_area_and_rear_delay_through_the_master() {
     let sys = system(&format!("profile = \"plank\"\nspeed_kmh = 6.0\nwheelbase = {wheelbase}\nplank_position = 2.0"));
     let out = harness::run::run(&sys, None, false, false).unwrap();
     let t = out.recording.time();
-    let (front, rear, front_v) = (out.recording.column("road.front.z").unwrap(), out.recording.column("road.rear.z").unwrap(), out.recording.column("road.front.v").unwrap());
+    let (front, rear, front_v) =
+        (out.recording.column("road.front.z").unwrap(), out.recording.column("road.rear.z").unwrap(), out.recording.column("road.front.v").unwrap());
     let h = 1e-4;
     // Area under the profile along x: height x length = 0.05 m x 0.10 m (section 3.2.2).
     let area = |z: &[f64]| z.iter().sum::<f64>() * h * v;
@@ -55,7 +56,9 @@ fn terrain_parameters_are_checked_by_name() {
 #[test]
 fn built_in_terrain_equals_the_terrain_fmu_for_the_same_seed() {
     let fmu = {
-        let target = std::env::var_os("CARGO_TARGET_DIR").map(std::path::PathBuf::from).unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target"));
+        let target = std::env::var_os("CARGO_TARGET_DIR")
+            .map(std::path::PathBuf::from)
+            .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target"));
         let p = target.join("fmu/Terrain.fmu");
         assert!(p.is_file(), "{} is missing: build the FMUs first with `cargo xtask fmu`", p.display());
         p

@@ -15,10 +15,7 @@ pub fn unpack(fmu: &Path) -> Result<tempfile::TempDir> {
     let err = |problem: String| Error::Archive { fmu: fmu.to_path_buf(), problem };
     let file = fs::File::open(fmu).map_err(|e| err(format!("cannot open the FMU: {e}")))?;
     let mut zip = zip::ZipArchive::new(file).map_err(|e| err(format!("not a valid FMU (zip) archive: {e}")))?;
-    let dir = tempfile::Builder::new()
-        .prefix("harness-fmu-")
-        .tempdir()
-        .map_err(|e| err(format!("cannot create a temporary directory: {e}")))?;
+    let dir = tempfile::Builder::new().prefix("harness-fmu-").tempdir().map_err(|e| err(format!("cannot create a temporary directory: {e}")))?;
     for i in 0..zip.len() {
         let mut entry = zip.by_index(i).map_err(|e| err(format!("entry {i}: {e}")))?;
         let name = entry.name().to_string();
@@ -49,8 +46,7 @@ pub fn unpack(fmu: &Path) -> Result<tempfile::TempDir> {
             continue;
         }
         let mut out = fs::File::create(&target).map_err(|e| err(format!("entry '{name}': {e}")))?;
-        let copied = std::io::copy(&mut (&mut entry).take(MAX_ENTRY_BYTES + 1), &mut out)
-            .map_err(|e| err(format!("entry '{name}': {e}")))?;
+        let copied = std::io::copy(&mut (&mut entry).take(MAX_ENTRY_BYTES + 1), &mut out).map_err(|e| err(format!("entry '{name}': {e}")))?;
         if copied > MAX_ENTRY_BYTES {
             return Err(err(format!("refusing entry '{name}': it inflates to more than {MAX_ENTRY_BYTES} bytes")));
         }

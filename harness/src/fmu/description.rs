@@ -280,10 +280,7 @@ fn parse_bool(attrs: &Attrs, key: &str, what: &str) -> std::result::Result<bool,
 }
 
 fn parse_f64(attrs: &Attrs, key: &str, what: &str) -> std::result::Result<Option<f64>, String> {
-    attrs
-        .get(key)
-        .map(|s| s.trim().parse::<f64>().map_err(|_| format!("{what}: {key}=\"{s}\" is not a number")))
-        .transpose()
+    attrs.get(key).map(|s| s.trim().parse::<f64>().map_err(|_| format!("{what}: {key}=\"{s}\" is not a number"))).transpose()
 }
 
 fn parse_unknowns(list: &[(Attrs, usize)], section: &str, n: usize) -> std::result::Result<Vec<Unknown>, String> {
@@ -400,10 +397,10 @@ fn build(raw: Raw) -> std::result::Result<ModelDescription, String> {
         let (ty, tattrs) = rv.ty.clone().ok_or_else(|| format!("{what} has no type element (Real, Integer, Boolean, String or Enumeration)"))?;
         let declared_type = tattrs.get("declaredType").cloned();
         let declared = declared_type.as_ref().and_then(|d| raw.simple_types.get(d));
-        if let Some(d) = &declared_type {
-            if declared.is_none() {
-                return Err(format!("{what}: declaredType=\"{d}\" is not defined in <TypeDefinitions>"));
-            }
+        if let Some(d) = &declared_type
+            && declared.is_none()
+        {
+            return Err(format!("{what}: declaredType=\"{d}\" is not defined in <TypeDefinitions>"));
         }
         let inherited = |key: &str| tattrs.get(key).or_else(|| declared.and_then(|(_, a)| a.get(key))).cloned();
         let unit = if ty == VarType::Real { inherited("unit") } else { None };
@@ -460,12 +457,8 @@ fn build(raw: Raw) -> std::result::Result<ModelDescription, String> {
         }
     }
     let listed: HashSet<usize> = outputs.iter().map(|u| u.index).collect();
-    let unlisted: Vec<&str> = variables
-        .iter()
-        .enumerate()
-        .filter(|(i, v)| v.causality == Causality::Output && !listed.contains(&(i + 1)))
-        .map(|(_, v)| v.name.as_str())
-        .collect();
+    let unlisted: Vec<&str> =
+        variables.iter().enumerate().filter(|(i, v)| v.causality == Causality::Output && !listed.contains(&(i + 1))).map(|(_, v)| v.name.as_str()).collect();
     if !unlisted.is_empty() {
         warnings.push(format!("ModelStructure/Outputs does not list the output(s) {}; assuming they may depend on every input", unlisted.join(", ")));
     }

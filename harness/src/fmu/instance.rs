@@ -44,11 +44,15 @@ impl Instance {
         let c_guid = cstr(guid, "guid")?;
         let c_uri = cstr(resource_uri, "resource URI")?;
         // SAFETY: all strings are NUL-terminated and outlive the call; callbacks outlive the instance.
-        let component = unsafe {
-            (fmu.api.instantiate)(c_name.as_ptr(), f::fmi2Type_fmi2CoSimulation, c_guid.as_ptr(), c_uri.as_ptr(), &*callbacks, 0, verbose as i32)
-        };
+        let component =
+            unsafe { (fmu.api.instantiate)(c_name.as_ptr(), f::fmi2Type_fmi2CoSimulation, c_guid.as_ptr(), c_uri.as_ptr(), &*callbacks, 0, verbose as i32) };
         if component.is_null() {
-            return Err(Error::Fmi { instance: name.to_string(), function: "fmi2Instantiate", status: "NULL (instantiation failed)".into(), log: log.take_recent() });
+            return Err(Error::Fmi {
+                instance: name.to_string(),
+                function: "fmi2Instantiate",
+                status: "NULL (instantiation failed)".into(),
+                log: log.take_recent(),
+            });
         }
         Ok(Instance { name: name.to_string(), component, _callbacks: callbacks, log, fatal: Cell::new(false), fmu })
     }
@@ -107,7 +111,14 @@ impl Instance {
         self.alive("fmi2SetupExperiment")?;
         // SAFETY: plain values.
         let s = unsafe {
-            (self.fmu.api.setup_experiment)(self.component, tolerance.is_some() as i32, tolerance.unwrap_or(0.0), start, stop.is_some() as i32, stop.unwrap_or(0.0))
+            (self.fmu.api.setup_experiment)(
+                self.component,
+                tolerance.is_some() as i32,
+                tolerance.unwrap_or(0.0),
+                start,
+                stop.is_some() as i32,
+                stop.unwrap_or(0.0),
+            )
         };
         self.check_strict("fmi2SetupExperiment", s)
     }
@@ -243,7 +254,12 @@ impl Instance {
         // SAFETY: plain values.
         let s = unsafe { (self.fmu.api.do_step)(self.component, time, step, f::fmi2True as i32) };
         if s == f::fmi2Status_fmi2Pending {
-            return Err(Error::Fmi { instance: self.name.clone(), function: "fmi2DoStep", status: "fmi2Pending (asynchronous steps are not supported)".into(), log: self.log.take_recent() });
+            return Err(Error::Fmi {
+                instance: self.name.clone(),
+                function: "fmi2DoStep",
+                status: "fmi2Pending (asynchronous steps are not supported)".into(),
+                log: self.log.take_recent(),
+            });
         }
         Ok(if self.check("fmi2DoStep", s)? == f::fmi2Status_fmi2Discard { StepOutcome::Discarded } else { StepOutcome::Completed })
     }

@@ -126,7 +126,9 @@ impl Fmi2Api {
     /// fmi2GetVersion and fmi2GetTypesPlatform as strings.
     pub fn version_and_platform(&self) -> (String, String) {
         // SAFETY: both return static NUL-terminated strings per the standard (null checked).
-        let s = |p: *const std::ffi::c_char| if p.is_null() { String::from("(null)") } else { unsafe { std::ffi::CStr::from_ptr(p) }.to_string_lossy().into_owned() };
+        let s = |p: *const std::ffi::c_char| {
+            if p.is_null() { String::from("(null)") } else { unsafe { std::ffi::CStr::from_ptr(p) }.to_string_lossy().into_owned() }
+        };
         unsafe { (s((self.get_version)()), s((self.get_types_platform)())) }
     }
 }

@@ -62,8 +62,11 @@ unsafe extern "C" {
 }
 
 /// Called by logger.c with the formatted message. Must never unwind into C.
+///
+/// # Safety
+/// The string pointers are null or NUL-terminated; `env` is null or a live `LogContext`.
 #[unsafe(no_mangle)]
-pub extern "C" fn harness_log_message(env: *mut c_void, instance: *const c_char, status: u32, category: *const c_char, message: *const c_char) {
+pub unsafe extern "C" fn harness_log_message(env: *mut c_void, instance: *const c_char, status: u32, category: *const c_char, message: *const c_char) {
     let _ = std::panic::catch_unwind(|| {
         // SAFETY: the C strings come from the FMU for the duration of the call; env is either
         // null or the LogContext we passed as componentEnvironment, alive while the instance is.

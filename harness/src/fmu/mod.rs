@@ -43,7 +43,8 @@ pub fn read_description(path: &Path) -> Result<(ModelDescription, tempfile::Temp
 fn parse_unpacked(fmu: &Path, dir: &Path) -> Result<ModelDescription> {
     let file = dir.join("modelDescription.xml");
     let label = format!("{}/modelDescription.xml", fmu.display());
-    let bytes = std::fs::read(&file).map_err(|_| Error::Description { file: label.clone(), problem: "the FMU has no modelDescription.xml at its root".into() })?;
+    let bytes =
+        std::fs::read(&file).map_err(|_| Error::Description { file: label.clone(), problem: "the FMU has no modelDescription.xml at its root".into() })?;
     let text = String::from_utf8(bytes).map_err(|_| Error::Description { file: label.clone(), problem: "not UTF-8 text".into() })?;
     ModelDescription::parse(&text, &label)
 }
@@ -65,7 +66,10 @@ impl Fmu {
             return Err(Error::Library { library: path.to_path_buf(), problem: format!("fmi2GetVersion returned \"{binary_version}\", not \"2.0\"") });
         }
         if types_platform != "default" {
-            return Err(Error::Library { library: path.to_path_buf(), problem: format!("fmi2GetTypesPlatform returned \"{types_platform}\", not \"default\"") });
+            return Err(Error::Library {
+                library: path.to_path_buf(),
+                problem: format!("fmi2GetTypesPlatform returned \"{types_platform}\", not \"default\""),
+            });
         }
         // The resource location must exist for FMUs that open files relative to it.
         let _ = std::fs::create_dir_all(dir.path().join("resources"));

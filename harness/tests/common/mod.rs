@@ -15,12 +15,8 @@ pub fn data(name: &str) -> PathBuf {
 /// .venv, made by scripts/setup.sh), else /tmp/venvtest, else python3.
 pub fn python() -> String {
     let venv = std::env::var("VENV").unwrap_or_else(|_| format!("{}/../.venv", env!("CARGO_MANIFEST_DIR")));
-    let candidates = [
-        std::env::var("HARNESS_PYTHON").ok(),
-        Some(format!("{venv}/bin/python")),
-        Some("/tmp/venvtest/bin/python".into()),
-        Some("python3".into()),
-    ];
+    let candidates =
+        [std::env::var("HARNESS_PYTHON").ok(), Some(format!("{venv}/bin/python")), Some("/tmp/venvtest/bin/python".into()), Some("python3".into())];
     for c in candidates.into_iter().flatten() {
         let ok = Command::new(&c).args(["-c", "import pythonfmu"]).output().is_ok_and(|o| o.status.success());
         if ok {
@@ -54,14 +50,13 @@ pub fn pythonfmu_at(script: &Path) -> PathBuf {
     let mut built = BUILT.lock().unwrap_or_else(|e| e.into_inner());
     let out = scratch().join(format!("{name}.fmu"));
     if !built.iter().any(|b| b == name) {
-        let o = Command::new(python())
-            .args(["-m", "pythonfmu", "build", "-f"])
-            .arg(script)
-            .arg("-d")
-            .arg(scratch())
-            .output()
-            .expect("running pythonfmu");
-        assert!(o.status.success() && out.is_file(), "pythonfmu build of {name}.py failed:\n{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+        let o = Command::new(python()).args(["-m", "pythonfmu", "build", "-f"]).arg(script).arg("-d").arg(scratch()).output().expect("running pythonfmu");
+        assert!(
+            o.status.success() && out.is_file(),
+            "pythonfmu build of {name}.py failed:\n{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
         built.push(name.to_string());
     }
     out
