@@ -1,0 +1,204 @@
+//! The SSP package `harness export-ssp` writes, run by third-party masters: libcosim (libcosimpy's
+//! libcosimc) and FMPy's `simulate_ssp` give the harness's results within 1%; the package follows
+//! SSP 1.0 (the standard's XSD as shipped with FMPy, plus the rules the schema cannot express).
+//!
+//! The system is a vehicle with terrain: the seat on the terrain FMU's drum input (a valid
+//! vehicle-less SSP) while Ride.fmu is not packaged; see `vehicle()`.
+
+use harness::system::{Algorithm, System};
+use interop_tests::{fmu_path, python_tool};
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const STEP: f64 = 1e-3;
+const STOP: f64 = 20.0;
+/// Statistics leave out the start transient (FMPy starts its inputs at 0, see run_fmpy_ssp.py).
+const FROM: f64 = 5.0;
+
+fn python_script(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("python").join(name)
+}
+
+/// Runs a script of tests/python with the project venv's Python; fails with its output.
+fn run_python(script: &str, args: &[String]) -> String {
+    let out = Command::new(python_tool("python")).arg(python_script(script)).args(args).output().expect("running the venv's python");
+    assert!(out.status.success(), "{script} {args:?} failed:\n{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The vehicle the proofs run: its system file text, and the recorded variables compared.
+fn vehicle() -> (String, Vec<&'static str>) {
+    let text = format!(
+        r#"
+name = "terrain-seat"
+description = "Suspension seat driven by the terrain at the drum (vehicle-less)"
+[experiment]
+stop = {STOP:?}
+step = {STEP:?}
+algorithm = "gauss-seidel"
+[signals.terrain]
+kind = "terrain"
+profile = "track"
+seed = 1
+speed_kmh = 10.0
+wheelbase = 2.9
+[instances.seat]
+fmu = "{seat}"
+parameters = {{ configuration = 2, f_ns = 1.5, zeta_s = 0.3 }}
+[[connections]]
+from = "terrain.front.z"
+to = "seat.floor.z"
+[[connections]]
+from = "terrain.front.v"
+to = "seat.floor.v"
+[output]
+record = ["terrain.front.z", "seat.operator.a", "seat.seat.force", "seat.suspension.travel"]
+statistics_from = {FROM:?}
+"#,
+        seat = fmu_path("Seat").display()
+    );
+    (text, vec!["terrain.front.z", "seat.operator.a", "seat.seat.force", "seat.suspension.travel"])
+}
+
+fn load(dir: &Path, text: &str) -> System {
+    let path = dir.join("system.toml");
+    std::fs::write(&path, text).unwrap();
+    System::load(&path).unwrap()
+}
+
+fn export(system: &System, dir: &Path) -> PathBuf {
+    let ssp = dir.join("system.ssp");
+    harness::ssp::export(system, &fmu_path("Terrain"), &ssp).unwrap_or_else(|e| panic!("export-ssp: {e}"));
+    ssp
+}
+
+/// Rows of a CSV with a header (time first).
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(|s| s.trim_matches('"').to_string()).collect();
+    let rows = lines.map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap_or_else(|_| panic!("{}: bad number {v}", path.display()))).collect()).collect();
+    (header, rows)
+}
+
+/// Per variable: (harness rms about the mean, other's, |difference| of rms / harness rms, largest
+/// pointwise difference / harness peak), over t >= FROM, rows matched by time.
+fn compare(harness_t: &[f64], harness_cols: &[Vec<f64>], other: &[Vec<f64>]) -> Vec<(f64, f64, f64, f64)> {
+    let mut pairs = Vec::new();
+    for row in other {
+        let k = (row[0] / STEP).round() as usize;
+        assert!((row[0] - k as f64 * STEP).abs() < 1e-6 * STEP.max(row[0]), "time {} is not a communication point", row[0]);
+        if k < harness_t.len() && harness_t[k] >= FROM - 1e-9 {
+            pairs.push((k, row));
+        }
+    }
+    assert!(pairs.len() as f64 >= 0.99 * (STOP - FROM) / STEP, "only {} rows matched the harness's times", pairs.len());
+    (0..harness_cols.len())
+        .map(|j| {
+            let a: Vec<f64> = pairs.iter().map(|(k, _)| harness_cols[j][*k]).collect();
+            let b: Vec<f64> = pairs.iter().map(|(_, r)| r[j + 1]).collect();
+            let (ra, rb) = (rms_ac(&a), rms_ac(&b));
+            let peak = a.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            let worst = a.iter().zip(&b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+            (ra, rb, (ra - rb).abs() / ra, worst / peak)
+        })
+        .collect()
+}
+
+fn rms_ac(x: &[f64]) -> f64 {
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / x.len() as f64).sqrt()
+}
+
+fn harness_run(system: &System, algorithm: Algorithm, names: &[&str]) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let mut s = system.clone();
+    s.experiment.algorithm = algorithm;
+    let out = harness::run::run(&s, None, false, false).unwrap_or_else(|e| panic!("harness run: {e}"));
+    let cols = names.iter().map(|n| out.recording.column(n).unwrap_or_else(|| panic!("harness recorded no {n}"))).collect();
+    (out.recording.time(), cols)
+}
+
+#[test]
+fn libcosim_and_fmpy_run_the_exported_vehicle_like_the_harness() {
+    let dir = tempfile::tempdir().unwrap();
+    let (text, names) = vehicle();
+    let system = load(dir.path(), &text);
+    let ssp = export(&system, dir.path());
+    let args = |out: &str| -> Vec<String> { [ssp.display().to_string(), format!("{STEP:?}"), format!("{STOP:?}"), dir.path().join(out).display().to_string()].into_iter().chain(names.iter().map(|n| n.to_string())).collect() };
+
+    run_python("run_libcosim.py", &args("libcosim.csv"));
+    let (header, libcosim) = read_csv(&dir.path().join("libcosim.csv"));
+    assert_eq!(header[1..], names.iter().map(|n| n.to_string()).collect::<Vec<_>>()[..]);
+    assert_eq!(libcosim.len(), (STOP / STEP).round() as usize, "libcosim: one row per step");
+
+    run_python("run_fmpy_ssp.py", &args("fmpy.csv"));
+    let (_, mut fmpy) = read_csv(&dir.path().join("fmpy.csv"));
+    // FMPy labels the state after a step with the step's start time: relabel with its end. Its
+    // accumulated time may run one step past STOP: drop that row.
+    for row in fmpy.iter_mut() {
+        row[0] += STEP;
+    }
+    fmpy.retain(|r| r[0] <= STOP + 0.5 * STEP);
+
+    // Both third-party masters are Jacobi-type: compare with the harness's Jacobi run tightly and
+    // with its default (Gauss-Seidel) run within the stated 1%.
+    for algorithm in [Algorithm::Jacobi, Algorithm::GaussSeidel] {
+        let (t, cols) = harness_run(&system, algorithm, &names);
+        for (tool, rows) in [("libcosim", &libcosim), ("FMPy", &fmpy)] {
+            for (name, (ra, rb, drms, dpeak)) in names.iter().zip(compare(&t, &cols, rows)) {
+                println!("{algorithm:?} vs {tool:<8} {name:<24} rms {ra:.6e} vs {rb:.6e}: {:.4}% of rms, largest difference {:.4}% of peak", 100.0 * drms, 100.0 * dpeak);
+                assert!(drms < 0.01 && dpeak < 0.01, "{tool} vs harness ({algorithm:?}) on {name}: rms {ra:e} vs {rb:e} ({:.3}%), largest difference {:.3}% of the peak", 100.0 * drms, 100.0 * dpeak);
+            }
+        }
+    }
+}
+
+/// Replaces SystemStructure.ssd in a copy of the package (the FMUs and .ssv files kept).
+fn with_ssd(ssp: &Path, out: &Path, edit: impl Fn(&str) -> String) -> PathBuf {
+    let mut src = zip::ZipArchive::new(std::fs::File::open(ssp).unwrap()).unwrap();
+    let mut dst = zip::ZipWriter::new(std::fs::File::create(out).unwrap());
+    for i in 0..src.len() {
+        let mut f = src.by_index(i).unwrap();
+        let name = f.name().to_string();
+        let mut bytes = Vec::new();
+        f.read_to_end(&mut bytes).unwrap();
+        if name == "SystemStructure.ssd" {
+            bytes = edit(&String::from_utf8(bytes).unwrap()).into_bytes();
+        }
+        dst.start_file(name, zip::write::SimpleFileOptions::default()).unwrap();
+        dst.write_all(&bytes).unwrap();
+    }
+    dst.finish().unwrap();
+    out.to_path_buf()
+}
+
+#[test]
+fn the_exported_package_follows_ssp_1_0() {
+    let dir = tempfile::tempdir().unwrap();
+    let (text, _) = vehicle();
+    let system = load(dir.path(), &text);
+    let ssp = export(&system, dir.path());
+    let report = run_python("validate_ssp.py", &[ssp.display().to_string()]);
+    println!("{report}");
+    assert!(report.contains("schema-valid") && report.trim_end().ends_with("OK"), "{report}");
+
+    // The validator can fail: each of these breaks one rule of the standard.
+    let broken: [(&str, &str, &str); 5] = [
+        ("component source (schema)", " source=\"resources/Seat.fmu\"", ""),
+        ("version", "version=\"1.0\" name=", "version=\"1.1\" name="),
+        ("connector name", "<ssd:Connector name=\"f_ns\" kind=\"parameter\">", "<ssd:Connector name=\"f_nss\" kind=\"parameter\">"),
+        ("unit", "<ssc:Real unit=\"m/s\"/>", "<ssc:Real unit=\"mm/s\"/>"),
+        ("connection units", "startConnector=\"front.z\"", "startConnector=\"front.v\""),
+    ];
+    for (i, (what, from, to)) in broken.iter().enumerate() {
+        let bad = with_ssd(&ssp, &dir.path().join(format!("broken{i}.ssp")), |s| {
+            assert!(s.contains(from), "the SSD has no {from}");
+            s.replacen(from, to, 1)
+        });
+        let out = Command::new(python_tool("python")).arg(python_script("validate_ssp.py")).arg(&bad).output().unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(!out.status.success() && stdout.contains("problem:"), "a package with a broken {what} was not refused with a named problem:\n{stdout}{}", String::from_utf8_lossy(&out.stderr));
+        println!("broken {what}: {}", stdout.lines().next().unwrap_or(""));
+    }
+}
