@@ -27,6 +27,9 @@ pub fn run(system: &System, steps: &[f64]) -> Result<Vec<Row>> {
     for &h in &steps {
         let mut s = system.clone();
         s.experiment.step = h;
+        // The study compares the recorded time series; the ISO 2631 evaluation needs a
+        // recording rate the coarse steps may not have.
+        s.output.evaluate.clear();
         s.revalidate()?;
         match crate::run::run(&s, None, false, false) {
             Ok(out) => {
