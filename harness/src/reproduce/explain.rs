@@ -2,31 +2,150 @@
 //! committed parameters were identified from and what the published model results could still
 //! determine (issue item 2).
 
-use super::tables::{Axis, Inputs, Table};
-use fmu_ride::params::{DataFile, Machine};
+use super::linear::Travel;
+use super::tables::{Axis, Inputs, Operating, TRANSIT_BAND, Table};
+use evaluation::weighting::Weighting;
+use fmu_ride::analysis::{SeatLinear, Vehicle};
+use fmu_ride::assembly::Variant;
+use fmu_ride::identify;
+use fmu_ride::params::{DataFile, Machine, RideParams};
 use std::fmt::Write as _;
 
-/// Fills `reason` of every row outside tolerance.
-pub fn reasons(_inp: &Inputs, tables: &mut [Table]) -> Result<(), String> {
+/// One variation of an omitted parameter group and what it does to the nominal cells.
+pub struct Probe {
+    pub name: &'static str,
+    /// Ratios to the nominal: Table 5-1 10 km/h class C floor a (fore-aft, vertical, pitch),
+    /// Table 5-4 seat a, Table 4-5 12-DOF z_h, phi_c, x_c.
+    pub ratios: [f64; 7],
+    /// Largest |deviation| of the 6cyl 12-DOF natural frequencies from Table 4-3 after the change.
+    pub worst_mode: f64,
+}
+
+pub const PROBE_CELLS: [&str; 7] = ["5-1 fore-aft a", "5-1 vertical a", "5-1 pitch a", "5-4 seat a", "4-5 z_h", "4-5 phi_c", "4-5 x_c"];
+
+fn cells(inp: &Inputs, p: &RideParams, s: &SeatLinear) -> Result<[f64; 7], String> {
+    let op = Operating { th: &inp.thesis };
+    let floor = op.floor(p, s, 10.0, "C")?;
+    let seat = op.at(p, s, 10.0, "C", &[("seat.z", Weighting::Wk)])?;
+    let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
+    let th = &inp.thesis;
+    let speed = th.f64(&["track", "speed_kmh"])? / 3.6;
+    let psd = fmu_ride::analysis::track_psd(th.f64(&["track", "S_g_omega_0"])?, th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?, speed);
+    let tr = Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed };
+    let t = tr.rms(&["seat.z", "cab.phi", "cab.x"], &psd, TRANSIT_BAND.0, TRANSIT_BAND.1)?;
+    Ok([floor[0].0, floor[1].0, floor[2].0, seat[0].0, t[0], t[1], t[2]])
+}
+
+fn worst_mode(inp: &Inputs, p: &RideParams, s: &SeatLinear) -> Result<f64, String> {
+    let targets = inp.thesis.floats(&["frequencies", "6cyl", "model_12dof"])?;
+    let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
+    let (rows, _) = identify::labelled_modes(&veh, &targets)?;
+    Ok(rows.iter().filter(|r| r.target.is_finite()).map(|r| r.deviation.abs()).fold(0.0, f64::max))
+}
+
+/// How the nominal 6cyl cells respond to each omitted-parameter group (evidence for the reasons
+/// and for what a joint calibration could identify).
+pub fn probes(inp: &Inputs) -> Result<(Vec<Probe>, f64), String> {
+    let (p0, s0) = (&inp.p6, &inp.s6);
+    let base = cells(inp, p0, s0)?;
+    let base_mode = worst_mode(inp, p0, s0)?;
+    let mul = |p: &mut RideParams, names: &[&str], f: f64| {
+        for n in names {
+            let v = p.get(n).expect("known parameter");
+            p.set(n, v * f);
+        }
+    };
+    let printed_kh = inp.thesis.f64(&["vehicle", "6cyl", "k_h_z"])?;
+    type Change = Box<dyn Fn(&mut RideParams, &mut SeatLinear)>;
+    let changes: Vec<(&'static str, Change)> = vec![
+        ("all engine and cab mount damping x3 (zeta 0.05 -> 0.15)", Box::new(move |p, _| mul(p, &["c_ef_z", "c_er_z", "c_cf_z", "c_cr_z", "c_ef_x", "c_er_x", "c_cf_x", "c_cr_x"], 3.0))),
+        ("cab mount damping x3", Box::new(move |p, _| mul(p, &["c_cf_z", "c_cr_z", "c_cf_x", "c_cr_x"], 3.0))),
+        ("cushion damping c_h x2 (zeta 0.25 -> 0.5)", Box::new(|_, s| s.c_h *= 2.0)),
+        ("cushion k_h = Table 4-1's printed value", Box::new(move |_, s| s.k_h = printed_kh)),
+        ("longitudinal stiffness of tires and all mounts x0.5", Box::new(move |p, _| mul(p, &["k_d_x", "k_t_x", "k_ef_x", "k_er_x", "k_cf_x", "k_cr_x"], 0.5))),
+        ("longitudinal damping of tires and all mounts x3", Box::new(move |p, _| mul(p, &["c_d_x", "c_t_x", "c_ef_x", "c_er_x", "c_cf_x", "c_cr_x"], 3.0))),
+        ("cab mount spacing l_cf, l_cr x1.5", Box::new(move |p, _| mul(p, &["l_cf", "l_cr"], 1.5))),
+        ("cab c.g. above its mounts h_cm x0.5 (h_c kept)", Box::new(move |p, _| mul(p, &["h_cm"], 0.5))),
+    ];
+    let mut out = Vec::new();
+    for (name, f) in changes {
+        let (mut p, mut s) = (p0.clone(), s0.clone());
+        f(&mut p, &mut s);
+        let c = cells(inp, &p, &s)?;
+        let mut ratios = [0.0; 7];
+        for k in 0..7 {
+            ratios[k] = c[k] / base[k];
+        }
+        out.push(Probe { name, ratios, worst_mode: worst_mode(inp, &p, &s)? });
+    }
+    Ok((out, base_mode))
+}
+
+/// The probe table (markdown) with the thesis/ours ratio each cell would need.
+pub fn probe_table(inp: &Inputs, tables: &[Table], probes: &[Probe], base_mode: f64) -> String {
+    let need = |id: &str, label: &str| tables.iter().find(|t| t.id == id).and_then(|t| t.rows.iter().find(|r| r.label == label)).and_then(|r| r.ours.map(|o| r.thesis / o));
+    let needed = [
+        need("5-1", "10 km/h class C fore-aft a"),
+        need("5-1", "10 km/h class C vertical a"),
+        need("5-1", "10 km/h class C pitch a"),
+        need("5-4", "nominal soft cushion vertical a"),
+        need("4-5", "12-DOF z_h"),
+        need("4-5", "12-DOF phi_c"),
+        need("4-5", "12-DOF x_c"),
+    ];
+    let _ = inp;
+    let mut s = String::from("## Sensitivity of the nominal 6cyl cells to the omitted parameters
+
+Each row changes one group the thesis does not print and gives ours(changed) / ours(committed) for seven cells, and the worst deviation of the 12-DOF natural frequencies from Table 4-3 after the change. A group that moves an rms cell strongly while the frequencies stay put can only be identified from the rms tables (the joint calibration of issue item 2).
+
+");
+    let _ = writeln!(s, "| change | {} | worst 12-DOF mode deviation |
+|---|{}---|", PROBE_CELLS.join(" | "), "---|".repeat(7));
+    let f = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.2}"));
+    let _ = writeln!(s, "| **thesis / ours (what a fit would need)** | {} | {:.1}% (committed) |", needed.iter().map(|x| f(*x)).collect::<Vec<_>>().join(" | "), 100.0 * base_mode);
+    for p in probes {
+        let _ = writeln!(s, "| {} | {} | {:.1}% |", p.name, p.ratios.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(" | "), 100.0 * p.worst_mode);
+    }
+    s
+}
+
+/// Fills `reason` of every row outside tolerance, citing the measured probe that moves that
+/// kind of cell most.
+pub fn reasons(inp: &Inputs, tables: &mut [Table]) -> Result<(), String> {
+    let (pr, _) = probes(inp)?;
+    let strongest = |k: usize| -> String {
+        let best = pr.iter().max_by(|a, b| (a.ratios[k].ln().abs()).total_cmp(&b.ratios[k].ln().abs()));
+        best.map_or(String::new(), |b| format!(" (measured: {} changes the {} cell by x{:.2} while the worst mode deviation becomes {:.0}%)", b.name, PROBE_CELLS[k], b.ratios[k], 100.0 * b.worst_mode))
+    };
+    let hint = [strongest(0), strongest(1), strongest(2), strongest(3)];
     for t in tables.iter_mut() {
         let id = t.id;
         for r in t.rows.iter_mut().filter(|r| !r.within()) {
-            r.reason = Some(reason(id, &r.label, r.axis, r.deviation()));
+            let seat = r.label.contains("z_h") || id == "5-4";
+            let h = match (r.axis, seat) {
+                (_, true) => &hint[3],
+                (Axis::ForeAft, _) => &hint[0],
+                (Axis::Vertical, _) => &hint[1],
+                (Axis::Pitch, _) => &hint[2],
+            };
+            r.reason = Some(format!("{}{}", reason(id, &r.label, r.axis, r.deviation()), if id.starts_with("4-2") || id.starts_with("4-3") { "" } else { h.as_str() }));
         }
     }
     Ok(())
 }
 
-fn reason(id: &str, _label: &str, axis: Axis, dev: Option<f64>) -> String {
+fn reason(id: &str, label: &str, axis: Axis, dev: Option<f64>) -> String {
     let Some(d) = dev else {
         return "x_h (fore-aft at the seat pad) is not an output of our models: the seat model (Eq 2.8) is vertical only, as the thesis's".into();
     };
-    let up = d > 0.0;
+    let up = if d > 0.0 { "larger" } else { "smaller" };
+    let seat = label.contains("z_h") || id == "5-4";
     match (id, axis) {
-        ("4-2" | "4-3", _) => "the omitted parameters (mount positions, heights, longitudinal stiffnesses, cushion) were identified by fmu-ride from these frequencies within physical bounds; the fit cannot place every mode at once (MODAL.md: best each mode group reaches alone)".into(),
-        (_, Axis::ForeAft) => format!("fore-aft response {} than the thesis's: it is set by the longitudinal stiffness and damping of tires and mounts and by the heights of the bodies and mounts, none of which the thesis prints; fmu-ride identified them from frequencies only, and mount damping is an assumption (zeta 0.05)", if up { "larger" } else { "smaller" }),
-        (_, Axis::Pitch) => format!("pitch response {} than the thesis's: cab pitch is set by the cab mount positions l_cf, l_cr (identified from frequencies only) and the mount damping (assumed zeta 0.05, not printed)", if up { "larger" } else { "smaller" }),
-        (_, Axis::Vertical) => format!("vertical response {} than the thesis's: the lightly damped cab and cushion modes dominate; their damping is not printed (assumed: mounts zeta 0.05, cushion zeta 0.25) and the cushion stiffness is the frequency-identified one", if up { "larger" } else { "smaller" }),
+        ("4-2" | "4-3", _) => "fmu-ride identified the omitted parameters (mount positions, heights, longitudinal stiffnesses, cushion) from these frequencies within physical bounds and cannot place every mode at once (fmu-ride MODAL.md: best each mode group reaches alone); with the cushion and cab bounce coupled, the energy labelling may also swap z_c and z_h".into(),
+        _ if seat => format!("occupant response {up} than the thesis's: the cushion k_h was identified from the 6.1 Hz z_h mode (Table 4-1's 22 kN/m contradicts it) and its damping c_h is an assumption (zeta 0.25); the occupant sits on the lightly damped cab bounce"),
+        (_, Axis::ForeAft) => format!("fore-aft response {up} than the thesis's: set by the longitudinal stiffness and damping of tires and mounts and by the heights of bodies and mounts, none printed; identified from frequencies only, damping assumed"),
+        (_, Axis::Pitch) => format!("pitch response {up} than the thesis's: cab pitch is set by the cab mount positions l_cf, l_cr (identified from frequencies only) and the mount damping (assumed zeta 0.05, not printed)"),
+        (_, Axis::Vertical) => format!("vertical response {up} than the thesis's: the lightly damped cab and body modes dominate; mount damping is not printed (assumed zeta 0.05)"),
     }
 }
 

@@ -118,6 +118,19 @@ pub fn conclusions(inp: &Inputs, tables: &[Table]) -> Result<Vec<Statement>, Str
     Ok(out)
 }
 
+/// The time-domain cross-check of a transit row through Terrain + Ride + Seat FMUs needs
+/// Ride.fmu; say plainly whether it ran.
+fn cross_check(repo: &Path) -> String {
+    let ride = repo.join("target").join("fmu").join("Ride.fmu");
+    if ride.exists() {
+        format!("## Co-simulation cross-check
+
+{} exists, but the cross-check of a transit row through harness/scenarios/transit.toml is not wired into `harness reproduce` yet: run `harness run harness/scenarios/transit.toml --set ride.dof=12` and compare `ride.cab.z.a` with Table 4-5 above.\n", ride.display())
+    } else {
+        format!("## Co-simulation cross-check\n\nNot run: {} is not packaged (fmu-ride's FMU is still in progress; `cargo xtask fmu` packages it once registered). The transit tables above come from the frequency-domain library only.\n", ride.display())
+    }
+}
+
 /// Runs the whole reproduction and writes the report and figures into `opts.out`.
 pub fn run(opts: &Options) -> Result<Outcome, String> {
     let repo = repo_root();
@@ -139,6 +152,9 @@ pub fn run(opts: &Options) -> Result<Outcome, String> {
     let _ = writeln!(md, "## Summary per table\n\n{}", report::summary(&tables));
     let _ = writeln!(md, "## Section 6.2 conclusions and compaction findings as checked statements\n\n{}", report::statements(&statements));
     let _ = writeln!(md, "{}", explain::identification(&inp, &tables)?);
+    let (probes, base_mode) = explain::probes(&inp)?;
+    let _ = writeln!(md, "{}", explain::probe_table(&inp, &tables, &probes, base_mode));
+    let _ = writeln!(md, "{}", cross_check(&repo));
     let _ = writeln!(md, "## Tables\n");
     for t in &tables {
         md += &report::table(t);
