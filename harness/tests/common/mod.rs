@@ -128,10 +128,14 @@ pub fn c_fmu(name: &str, xml: &str, library: &Path, model_identifier: &str) -> P
     zip_file(&format!("{name}.fmu"), &[("modelDescription.xml", xml.as_bytes()), (&so, &lib)], &[])
 }
 
-/// One of the project's packaged FMUs (target/fmu/<name>.fmu); fails with how to build it.
+/// One of the project's packaged FMUs (target/fmu/<name>.fmu, or $HARNESS_FMU_DIR/<name>.fmu);
+/// fails with how to build it.
 pub fn project_fmu(name: &str) -> PathBuf {
-    let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target"));
-    let p = target.join("fmu").join(format!("{name}.fmu"));
+    let dir = match std::env::var_os("HARNESS_FMU_DIR") {
+        Some(d) => PathBuf::from(d),
+        None => std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target")).join("fmu"),
+    };
+    let p = dir.join(format!("{name}.fmu"));
     assert!(p.is_file(), "{} is missing: build the FMUs first with `cargo xtask fmu`", p.display());
     p
 }
