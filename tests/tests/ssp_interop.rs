@@ -2,8 +2,9 @@
 //! libcosimc) and FMPy's `simulate_ssp` give the harness's results within 1%; the package follows
 //! SSP 1.0 (the standard's XSD as shipped with FMPy, plus the rules the schema cannot express).
 //!
-//! The system is a vehicle with terrain: the seat on the terrain FMU's drum input (a valid
-//! vehicle-less SSP) while Ride.fmu is not packaged; see `vehicle()`.
+//! The system is the full transit vehicle of harness/scenarios/transit.toml: terrain (built-in in
+//! the harness, Terrain.fmu in the package), the 7-DOF ride FMU and the cushion seat, coupled both
+//! ways (floor motion to the seat, seat force back to the ride).
 
 use harness::system::{Algorithm, System};
 use interop_tests::{fmu_path, python_tool};
@@ -12,9 +13,14 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const STEP: f64 = 1e-3;
-const STOP: f64 = 20.0;
-/// Statistics leave out the start transient (FMPy starts its inputs at 0, see run_fmpy_ssp.py).
+const STOP: f64 = 40.0;
+/// Statistics leave out the start transient.
 const FROM: f64 = 5.0;
+/// FMPy's simulate_ssp starts every connector at 0 instead of propagating the outputs to the
+/// inputs during initialisation: the ride FMU starts with a step of the drum elevation (1 cm here),
+/// whose transient decays with the body modes (to 6% of the peak at 8 s, 0.2% at 14 s, 0.05% at
+/// 18 s, measured): compare after it.
+const FROM_FMPY: f64 = 20.0;
 
 fn python_script(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("python").join(name)
@@ -27,44 +33,17 @@ fn run_python(script: &str, args: &[String]) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
-/// The vehicle the proofs run: its system file text, and the recorded variables compared.
-fn vehicle() -> (String, Vec<&'static str>) {
-    let text = format!(
-        r#"
-name = "terrain-seat"
-description = "Suspension seat driven by the terrain at the drum (vehicle-less)"
-[experiment]
-stop = {STOP:?}
-step = {STEP:?}
-algorithm = "gauss-seidel"
-[signals.terrain]
-kind = "terrain"
-profile = "track"
-seed = 1
-speed_kmh = 10.0
-wheelbase = 2.9
-[instances.seat]
-fmu = "{seat}"
-parameters = {{ configuration = 2, f_ns = 1.5, zeta_s = 0.3 }}
-[[connections]]
-from = "terrain.front.z"
-to = "seat.floor.z"
-[[connections]]
-from = "terrain.front.v"
-to = "seat.floor.v"
-[output]
-record = ["terrain.front.z", "seat.operator.a", "seat.seat.force", "seat.suspension.travel"]
-statistics_from = {FROM:?}
-"#,
-        seat = fmu_path("Seat").display()
-    );
-    (text, vec!["terrain.front.z", "seat.operator.a", "seat.seat.force", "seat.suspension.travel"])
-}
-
-fn load(dir: &Path, text: &str) -> System {
-    let path = dir.join("system.toml");
-    std::fs::write(&path, text).unwrap();
-    System::load(&path).unwrap()
+/// The vehicle the proofs run: the shipped transit scenario (terrain + 7-DOF ride + cushion seat,
+/// harness/scenarios/transit.toml) cut to STOP, and the variables it records.
+fn vehicle() -> (System, Vec<String>) {
+    fmu_path("Ride"); // fails with how to build it
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../harness/scenarios/transit.toml");
+    let mut system = System::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    system.experiment.stop = STOP;
+    assert_eq!(system.experiment.step, STEP, "transit.toml's communication step");
+    system.output.statistics_from = Some(FROM);
+    let names = system.output.record.clone().expect("transit.toml lists its recorded variables");
+    (system, names)
 }
 
 fn export(system: &System, dir: &Path) -> PathBuf {
@@ -83,17 +62,17 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 }
 
 /// Per variable: (harness rms about the mean, other's, |difference| of rms / harness rms, largest
-/// pointwise difference / harness peak), over t >= FROM, rows matched by time.
-fn compare(harness_t: &[f64], harness_cols: &[Vec<f64>], other: &[Vec<f64>]) -> Vec<(f64, f64, f64, f64)> {
+/// pointwise difference / harness peak), over t >= from, rows matched by time.
+fn compare(harness_t: &[f64], harness_cols: &[Vec<f64>], other: &[Vec<f64>], from: f64) -> Vec<(f64, f64, f64, f64)> {
     let mut pairs = Vec::new();
     for row in other {
         let k = (row[0] / STEP).round() as usize;
         assert!((row[0] - k as f64 * STEP).abs() < 1e-6 * STEP.max(row[0]), "time {} is not a communication point", row[0]);
-        if k < harness_t.len() && harness_t[k] >= FROM - 1e-9 {
+        if k < harness_t.len() && harness_t[k] >= from - 1e-9 {
             pairs.push((k, row));
         }
     }
-    assert!(pairs.len() as f64 >= 0.99 * (STOP - FROM) / STEP, "only {} rows matched the harness's times", pairs.len());
+    assert!(pairs.len() as f64 >= 0.99 * (STOP - from) / STEP, "only {} rows matched the harness's times", pairs.len());
     (0..harness_cols.len())
         .map(|j| {
             let a: Vec<f64> = pairs.iter().map(|(k, _)| harness_cols[j][*k]).collect();
@@ -111,7 +90,7 @@ fn rms_ac(x: &[f64]) -> f64 {
     (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / x.len() as f64).sqrt()
 }
 
-fn harness_run(system: &System, algorithm: Algorithm, names: &[&str]) -> (Vec<f64>, Vec<Vec<f64>>) {
+fn harness_run(system: &System, algorithm: Algorithm, names: &[String]) -> (Vec<f64>, Vec<Vec<f64>>) {
     let mut s = system.clone();
     s.experiment.algorithm = algorithm;
     let out = harness::run::run(&s, None, false, false).unwrap_or_else(|e| panic!("harness run: {e}"));
@@ -122,14 +101,13 @@ fn harness_run(system: &System, algorithm: Algorithm, names: &[&str]) -> (Vec<f6
 #[test]
 fn libcosim_and_fmpy_run_the_exported_vehicle_like_the_harness() {
     let dir = tempfile::tempdir().unwrap();
-    let (text, names) = vehicle();
-    let system = load(dir.path(), &text);
+    let (system, names) = vehicle();
     let ssp = export(&system, dir.path());
     let args = |out: &str| -> Vec<String> { [ssp.display().to_string(), format!("{STEP:?}"), format!("{STOP:?}"), dir.path().join(out).display().to_string()].into_iter().chain(names.iter().map(|n| n.to_string())).collect() };
 
     run_python("run_libcosim.py", &args("libcosim.csv"));
     let (header, libcosim) = read_csv(&dir.path().join("libcosim.csv"));
-    assert_eq!(header[1..], names.iter().map(|n| n.to_string()).collect::<Vec<_>>()[..]);
+    assert_eq!(header[1..], names[..]);
     assert_eq!(libcosim.len(), (STOP / STEP).round() as usize, "libcosim: one row per step");
 
     run_python("run_fmpy_ssp.py", &args("fmpy.csv"));
@@ -141,14 +119,18 @@ fn libcosim_and_fmpy_run_the_exported_vehicle_like_the_harness() {
     }
     fmpy.retain(|r| r[0] <= STOP + 0.5 * STEP);
 
-    // Both third-party masters are Jacobi-type: compare with the harness's Jacobi run tightly and
-    // with its default (Gauss-Seidel) run within the stated 1%.
+    // Both third-party masters are Jacobi-type: compare with the harness's Jacobi run point by
+    // point and in rms, with its default (the scenario's Gauss-Seidel) run in rms, within 1%.
     for algorithm in [Algorithm::Jacobi, Algorithm::GaussSeidel] {
         let (t, cols) = harness_run(&system, algorithm, &names);
-        for (tool, rows) in [("libcosim", &libcosim), ("FMPy", &fmpy)] {
-            for (name, (ra, rb, drms, dpeak)) in names.iter().zip(compare(&t, &cols, rows)) {
+        for (tool, rows, from) in [("libcosim", &libcosim, FROM), ("FMPy", &fmpy, FROM_FMPY)] {
+            for (name, (ra, rb, drms, dpeak)) in names.iter().zip(compare(&t, &cols, rows, from)) {
                 println!("{algorithm:?} vs {tool:<8} {name:<24} rms {ra:.6e} vs {rb:.6e}: {:.4}% of rms, largest difference {:.4}% of peak", 100.0 * drms, 100.0 * dpeak);
-                assert!(drms < 0.01 && dpeak < 0.01, "{tool} vs harness ({algorithm:?}) on {name}: rms {ra:e} vs {rb:e} ({:.3}%), largest difference {:.3}% of the peak", 100.0 * drms, 100.0 * dpeak);
+                // Gauss-Seidel hands the seat the floor at t_k+1 where a Jacobi master hands it at t_k:
+                // a one-step shift, so point by point only the Jacobi run is comparable (the shift of
+                // the seat's response alone is 2% of its peak); the rms the harness reports agrees.
+                let pointwise = algorithm == Algorithm::Jacobi;
+                assert!(drms < 0.01 && (!pointwise || dpeak < 0.01), "{tool} vs harness ({algorithm:?}) on {name}: rms {ra:e} vs {rb:e} ({:.3}%), largest difference {:.3}% of the peak", 100.0 * drms, 100.0 * dpeak);
             }
         }
     }
@@ -176,8 +158,7 @@ fn with_ssd(ssp: &Path, out: &Path, edit: impl Fn(&str) -> String) -> PathBuf {
 #[test]
 fn the_exported_package_follows_ssp_1_0() {
     let dir = tempfile::tempdir().unwrap();
-    let (text, _) = vehicle();
-    let system = load(dir.path(), &text);
+    let (system, _) = vehicle();
     let ssp = export(&system, dir.path());
     let report = run_python("validate_ssp.py", &[ssp.display().to_string()]);
     println!("{report}");
@@ -187,7 +168,7 @@ fn the_exported_package_follows_ssp_1_0() {
     let broken: [(&str, &str, &str); 5] = [
         ("component source (schema)", " source=\"resources/Seat.fmu\"", ""),
         ("version", "version=\"1.0\" name=", "version=\"1.1\" name="),
-        ("connector name", "<ssd:Connector name=\"f_ns\" kind=\"parameter\">", "<ssd:Connector name=\"f_nss\" kind=\"parameter\">"),
+        ("connector name", "<ssd:Connector name=\"configuration\" kind=\"parameter\">", "<ssd:Connector name=\"configurations\" kind=\"parameter\">"),
         ("unit", "<ssc:Real unit=\"m/s\"/>", "<ssc:Real unit=\"mm/s\"/>"),
         ("connection units", "startConnector=\"front.z\"", "startConnector=\"front.v\""),
     ];
