@@ -1,6 +1,7 @@
 //! Swapping in a supplier's seat by configuration: `tests/python/supplier_seat.py`, an
 //! independent Python implementation of the seat equations packaged with pythonfmu (other
-//! exporter, other variable names, no units), replaces Seat.fmu in the vehicle's system file by
+//! exporter, other variable names, no units), replaces Seat.fmu in the transit vehicle's system
+//! file (harness/scenarios/transit.toml: terrain, 7-DOF ride, seat force fed back to the ride) by
 //! one instance entry and its variable mapping.
 //! - With our seat's parameters it gives our seat's result within 1% (suspension seat and
 //!   cushion only).
@@ -29,40 +30,28 @@ const OURS: Ports = Ports { z: "floor.z", v: "floor.v", force: "seat.force", acc
 const SUPPLIER: Ports = Ports { z: "base_z", v: "base_v", force: "F_floor", accel: "a_occupant" };
 
 /// The floor velocity the seat sees (recorded for the prediction).
-const FLOOR_V: &str = "terrain.front.v";
+const FLOOR_V: &str = "ride.floor.v";
 
-/// The vehicle with a seat: its FMU, parameters (TOML inline table) and port mapping.
-/// Vehicle-less while Ride.fmu is not packaged: the seat on the terrain's drum input.
+/// The shipped transit vehicle (harness/scenarios/transit.toml: terrain, 7-DOF ride, seat) with a
+/// seat swapped in by configuration: its FMU, parameters (a TOML inline table) and the mapping of
+/// its port names in the three seat connections and the recorded variables; nothing else changes.
 fn vehicle(seat_fmu: &Path, parameters: &str, p: &Ports) -> String {
-    format!(
-        r#"
-[experiment]
-stop = {STOP:?}
-step = {STEP:?}
-[signals.terrain]
-kind = "terrain"
-profile = "track"
-seed = 2
-speed_kmh = 10.0
-wheelbase = 2.9
-[instances.seat]
-fmu = "{fmu}"
-parameters = {parameters}
-[[connections]]
-from = "terrain.front.z"
-to = "seat.{z}"
-[[connections]]
-from = "terrain.front.v"
-to = "seat.{v}"
-[output]
-record = ["{FLOOR_V}", "seat.{accel}", "seat.{force}"]
-"#,
-        fmu = seat_fmu.display(),
-        z = p.z,
-        v = p.v,
-        accel = p.accel,
-        force = p.force
-    )
+    fmu_path("Ride"); // fails with how to build it
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("../harness/scenarios/transit.toml");
+    let mut text = std::fs::read_to_string(&scenario).unwrap();
+    let target = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/");
+    let mut swap = |from: &str, to: &str| {
+        assert!(text.contains(from), "transit.toml no longer contains {from:?}: update this test's seat swap");
+        text = text.replace(from, to);
+    };
+    swap("fmu = \"../../target/fmu/Seat.fmu\"", &format!("fmu = \"{}\"", seat_fmu.display()));
+    swap("parameters = { configuration = 0 }", &format!("parameters = {parameters}"));
+    swap("to = \"seat.floor.z\"", &format!("to = \"seat.{}\"", p.z));
+    swap("to = \"seat.floor.v\"", &format!("to = \"seat.{}\"", p.v));
+    swap("\"seat.seat.force\"", &format!("\"seat.{}\"", p.force));
+    swap("\"seat.operator.a\"", &format!("\"seat.{}\"", p.accel));
+    swap("\"../../target/fmu/", &format!("\"{}", target.display()));
+    text.replace("stop = 60.0", &format!("stop = {STOP:?}"))
 }
 
 /// Builds SupplierSeat.fmu from tests/python/supplier_seat.py with pythonfmu (no network).
@@ -252,7 +241,7 @@ fn a_supplier_seat_swapped_in_by_configuration_matches_ours_and_follows_its_phys
         // Suspension by k_s, c_s (configuration 1), and cushion only.
         let ours = run(dir.path(), &format!("ours{configuration}"), &vehicle(&seat, &format!("{{ configuration = {configuration} }}"), &OURS), &OURS);
         let theirs = run(dir.path(), &format!("supplier{suspended}"), &vehicle(&supplier, &same(suspended), &SUPPLIER), &SUPPLIER);
-        for (what, a, b) in [("operator acceleration", &ours.accel, &theirs.accel), ("seat force", &ours.force, &theirs.force)] {
+        for (what, a, b) in [("operator acceleration", &ours.accel, &theirs.accel), ("seat force", &ours.force, &theirs.force), ("floor velocity (ride)", &ours.floor_v, &theirs.floor_v)] {
             let (drms, dpeak) = agreement(a, b);
             println!("configuration {configuration}: supplier vs ours, {what}: rms {:.4}%, largest difference {:.4}% of peak", 100.0 * drms, 100.0 * dpeak);
             assert!(drms < 0.01 && dpeak < 0.01, "configuration {configuration}, {what}: supplier differs from ours by {:.3}% in rms, {:.3}% of the peak", 100.0 * drms, 100.0 * dpeak);
