@@ -267,4 +267,35 @@ fn a_supplier_seat_swapped_in_by_configuration_matches_ours_and_follows_its_phys
     println!("catalogue / project parameters, operator acceleration rms: simulated {simulated:.4}, predicted {predicted:.4}");
     assert!((simulated / predicted - 1.0).abs() < 0.01, "change of the rms: simulated x{simulated}, predicted x{predicted}");
     assert!((simulated - 1.0).abs() > 0.1, "the parameter sets should differ materially: x{simulated}");
+
+    // The swapped vehicle exports to SSP like any other, and libcosim runs it (the pythonfmu seat
+    // inside libcosim's process) to the harness's Jacobi result; 20 s keep the Python seat quick.
+    let path = dir.path().join("catalogue.toml");
+    let mut system = System::load(&path).unwrap();
+    system.experiment.stop = 20.0;
+    system.experiment.algorithm = harness::system::Algorithm::Jacobi;
+    let ssp = dir.path().join("catalogue.ssp");
+    harness::ssp::export(&system, &fmu_path("Terrain"), &ssp).unwrap_or_else(|e| panic!("export-ssp: {e}"));
+    let names = [FLOOR_V.to_string(), format!("seat.{}", SUPPLIER.accel), format!("seat.{}", SUPPLIER.force)];
+    let csv = dir.path().join("libcosim.csv");
+    let o = Command::new(python_tool("python"))
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("python/run_libcosim.py"))
+        .arg(&ssp)
+        .args([format!("{STEP:?}"), "20.0".into()])
+        .arg(&csv)
+        .args(&names)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "run_libcosim.py failed:\n{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    let ours = harness::run::run(&system, None, false, false).unwrap_or_else(|e| panic!("harness: {e}"));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<f64>> = text.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    for (j, name) in names.iter().enumerate() {
+        // libcosim's row k is t = (k + 1) STEP; the harness's row k is t = k STEP.
+        let a = &ours.recording.column(name).unwrap()[1..];
+        let b: Vec<f64> = rows.iter().map(|r| r[j + 1]).collect();
+        let (drms, dpeak) = agreement(a, &b);
+        println!("libcosim vs harness (Jacobi), swapped seat, {name}: rms {:.4}%, largest difference {:.4}% of peak", 100.0 * drms, 100.0 * dpeak);
+        assert!(drms < 0.01 && dpeak < 0.01, "libcosim vs harness on the swapped seat's {name}: {:.3}% rms, {:.3}% of the peak", 100.0 * drms, 100.0 * dpeak);
+    }
 }
