@@ -18,6 +18,7 @@ struct Fmu {
 fn fmus() -> Vec<Fmu> {
     vec![
         Fmu { name: fmu_seat::SeatFmu::NAME, package: "fmu-seat-export", library: "seat_fmu", write: write_fmu::<fmu_seat::SeatFmu> },
+        Fmu { name: fmu_ride::RideFmu::NAME, package: "fmu-ride-export", library: "ride_fmu", write: write_fmu::<fmu_ride::RideFmu> },
         Fmu { name: fmu_terrain::TerrainFmu::NAME, package: "fmu-terrain-export", library: "terrain_fmu", write: write_fmu::<fmu_terrain::TerrainFmu> },
         Fmu { name: fmu_compaction::CompactionFmu::NAME, package: "fmu-compaction-export", library: "compaction_fmu", write: write_fmu::<fmu_compaction::CompactionFmu> },
     ]

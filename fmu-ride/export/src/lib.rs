@@ -1,1 +1,2 @@
-// FMI 2.0 exports of the ride FMU
+//! `Ride.fmu`'s shared library: the FMI 2.0 exports around [`fmu_ride::RideFmu`].
+fmi2_slave::export_fmu!(fmu_ride::RideFmu);
