@@ -108,6 +108,10 @@ enum Command {
         /// Shorter compaction runs and coarser sweeps (under a minute)
         #[arg(long)]
         quick: bool,
+        /// Also run the joint calibration of the omitted parameters (seeded, reproducible) and
+        /// report the nine model tables with the calibrated set; writes calibration.toml
+        #[arg(long)]
+        calibrate: bool,
         /// No progress bar
         #[arg(long, short)]
         quiet: bool,
@@ -202,9 +206,9 @@ fn run(cli: Cli) -> harness::Result<()> {
                 );
             }
         }
-        Command::Reproduce { out, quick, quiet } => {
+        Command::Reproduce { out, quick, calibrate, quiet } => {
             let out = out.unwrap_or_else(|| harness::reproduce::repo_root().join("results"));
-            let opts = harness::reproduce::Options { out, quick, progress: !quiet, linear_only: false };
+            let opts = harness::reproduce::Options { out, quick, progress: !quiet, linear_only: false, calibrate };
             let outcome = harness::reproduce::run(&opts).map_err(harness::Error::Other)?;
             print!("{}", outcome.summary);
         }

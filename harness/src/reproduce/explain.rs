@@ -24,7 +24,7 @@ pub struct Probe {
 pub const PROBE_CELLS: [&str; 7] = ["5-1 fore-aft a", "5-1 vertical a", "5-1 pitch a", "5-4 seat a", "4-5 z_h", "4-5 phi_c", "4-5 x_c"];
 
 fn cells(inp: &Inputs, p: &RideParams, s: &SeatLinear) -> Result<[f64; 7], String> {
-    let op = Operating { th: &inp.thesis };
+    let op = Operating { th: &inp.thesis, road: inp.road_scale };
     let floor = op.floor(p, s, 10.0, "C")?;
     let seat = op.at(p, s, 10.0, "C", &[("seat.z", Weighting::Wk)])?;
     let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
@@ -138,6 +138,9 @@ fn reason(id: &str, label: &str, axis: Axis, dev: Option<f64>) -> String {
     let Some(d) = dev else {
         return "x_h (fore-aft at the seat pad) is not an output of our models: the seat model (Eq 2.8) is vertical only, as the thesis's".into();
     };
+    if d < -0.99 && axis == Axis::ForeAft && label.starts_with("7-DOF") {
+        return "the 7-DOF model (Eqs 2.5-2.7) has no fore-aft coordinates, so fore-aft at a c.g. is zero; the thesis's nonzero 7-DOF values imply sensors above the c.g. (x = h phi) at heights it does not print".into();
+    }
     let up = if d > 0.0 { "larger" } else { "smaller" };
     let seat = label.contains("z_h") || id == "5-4";
     match (id, axis) {

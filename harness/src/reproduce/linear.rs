@@ -10,6 +10,15 @@ use evaluation::weighting::Weighting;
 use fmu_ride::analysis::Vehicle;
 use nalgebra::Complex;
 use std::f64::consts::PI;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Divides the integration grids (1 = the report's resolution). The calibration's inner loop
+/// uses a coarser grid and re-evaluates its result at full resolution.
+pub static GRID_DIVISOR: AtomicUsize = AtomicUsize::new(1);
+
+fn grid(n: usize) -> usize {
+    (n / GRID_DIVISOR.load(Ordering::Relaxed).max(1)).max(8)
+}
 
 /// A vehicle traversing a profile: rear input delayed by wheelbase / speed (Eqs 4.8, 4.9).
 pub struct Travel<'a> {
@@ -57,7 +66,7 @@ impl Travel<'_> {
 
     /// Overall rms over [lo, hi] (Eq 5.1).
     pub fn rms(&self, sensors: &[&str], psd: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> Result<Vec<f64>, String> {
-        Ok(self.mean_squares(sensors, psd, lo, hi, 2000)?.into_iter().map(f64::sqrt).collect())
+        Ok(self.mean_squares(sensors, psd, lo, hi, grid(2000))?.into_iter().map(f64::sqrt).collect())
     }
 
     /// Unweighted a over [lo, hi] (Eq 5.1) and a_w (Eqs 5.2-5.4: one-third-octave band rms from
@@ -69,7 +78,7 @@ impl Travel<'_> {
         let mut aw2 = vec![0.0; sensors.len()];
         for band in &bands {
             // 96 intervals per band resolve a mode of zeta 0.02 at the band centre.
-            let ms = self.mean_squares(&names, psd, band.lower, band.upper, 96)?;
+            let ms = self.mean_squares(&names, psd, band.lower, band.upper, grid(96))?;
             for (k, (_, wgt)) in sensors.iter().enumerate() {
                 let factor = wgt.table_factor(band.nominal).ok_or_else(|| format!("no ISO 2631-1 table factor for {} at {} Hz", wgt.name(), band.nominal))?;
                 aw2[k] += factor * factor * ms[k];

@@ -88,8 +88,13 @@ pub const OPERATING_BAND: (f64, f64) = (0.5, 80.0);
 pub const TRANSIT_BAND: (f64, f64) = (0.5, 20.0);
 
 /// Everything the tables are computed from.
+#[derive(Clone)]
 pub struct Inputs {
     pub thesis: Thesis,
+    /// Level factor on the ISO 8608 class spectra of Tables 5-1..5-8 (1 = geometric mean).
+    pub road_scale: f64,
+    /// Level factor on the identified track spectrum per machine [4cyl, 6cyl] (Tables 4-4/4-5).
+    pub track_scale: [f64; 2],
     pub p4: RideParams,
     pub s4: SeatLinear,
     pub p6: RideParams,
@@ -100,6 +105,8 @@ impl Inputs {
     pub fn load(thesis: Thesis) -> Result<Self, String> {
         Ok(Inputs {
             thesis,
+            road_scale: 1.0,
+            track_scale: [1.0, 1.0],
             p4: RideParams::for_machine(Machine::FourCyl)?,
             s4: SeatLinear::for_machine(Machine::FourCyl)?,
             p6: RideParams::for_machine(Machine::SixCyl)?,
@@ -192,7 +199,7 @@ pub fn transit(inp: &Inputs, m: Machine) -> Result<Table, String> {
     let mut ours_by_v = Vec::new();
     for (v, key) in [(Variant::Dof7, "model_7dof"), (Variant::Dof12, "model_12dof")] {
         let t = th.floats(&["rms_transit", m.key(), key])?;
-        let ours = transit_values(inp, m, v, &syms, 1.0)?;
+        let ours = transit_values(inp, m, v, &syms, inp.track_scale[(m == Machine::SixCyl) as usize])?;
         for (i, sym) in syms.iter().enumerate() {
             let axis = axis_of_symbol(sym);
             if let Some(o) = ours[i]
@@ -229,6 +236,7 @@ pub fn transit(inp: &Inputs, m: Machine) -> Result<Table, String> {
 /// The four vehicle figures used by Tables 5-2..5-8: 12-DOF 6cyl, class C, 10 km/h, floor.
 pub struct Operating<'a> {
     pub th: &'a Thesis,
+    pub road: f64,
 }
 
 impl Operating<'_> {
@@ -241,7 +249,8 @@ impl Operating<'_> {
         let v = speed_kmh / 3.6;
         let tr = Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed: v };
         let spec = Spectrum::iso8608_letter(class).map_err(|e| e.to_string())?;
-        let psd = move |f: f64| spec.temporal_density_hz(f, v);
+        let road = self.road;
+        let psd = move |f: f64| road * spec.temporal_density_hz(f, v);
         tr.iso(sensors, &psd, OPERATING_BAND.0, OPERATING_BAND.1)
     }
 }
@@ -259,7 +268,7 @@ fn rows_a_aw(label: &str, thesis: &(Vec<f64>, Vec<f64>), ours: &[(f64, f64)], ax
 /// Table 5-1: speeds x ISO 8608 classes, 12-DOF 6cyl, operator-station floor.
 pub fn operating(inp: &Inputs) -> Result<Table, String> {
     let th = &inp.thesis;
-    let op = Operating { th };
+    let op = Operating { th, road: inp.road_scale };
     let t = th.table(&["operating"])?;
     let mut speeds: Vec<(f64, String)> = t.iter().filter(|(_, v)| v.is_table()).filter_map(|(k, _)| first_number(k).map(|s| (s, k.clone()))).collect();
     speeds.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -323,12 +332,16 @@ pub fn static_loads(p: &RideParams, s: &SeatLinear) -> Result<(f64, f64), String
 
 /// The sensitivity tables 5-2..5-8.
 pub fn sensitivity(inp: &Inputs) -> Result<Vec<Table>, String> {
+    sensitivity_tables(inp, true)
+}
+
+/// Tables 5-2..5-8; `all = false` leaves out 5-4 and 5-8 (not in the fit target), for the calibration's inner loop.
+pub fn sensitivity_tables(inp: &Inputs, all: bool) -> Result<Vec<Table>, String> {
     let th = &inp.thesis;
-    let op = Operating { th };
+    let op = Operating { th, road: inp.road_scale };
     let (speed, class) = (10.0, "C");
     let base = &inp.p6;
     let seat = &inp.s6;
-    let nominal = op.floor(base, seat, speed, class)?;
     let mut out = Vec::new();
     let keys = |k: &str| -> Result<Vec<String>, String> { Ok(th.table(&["sensitivity", k])?.keys().cloned().collect()) };
     let common = "12-DOF 6cyl, 10 km/h, ISO class C (as Table 5-1), operator-station floor, 0.5-80 Hz";
@@ -360,9 +373,11 @@ pub fn sensitivity(inp: &Inputs) -> Result<Vec<Table>, String> {
     }
     out.push(Table { id: "5-3", title: format!("Operator-station mounts (k_cj^x, k_cj^z and damping scaled together), {common}"), target: true, rows, notes: vec![] });
 
+    if all {
     // Table 5-4: suspension seats (Eqs 5.4-5.5), occupant vertical at the seat interface.
     let mut rows = Vec::new();
     let sp = fmu_seat::params::SeatParameters::default();
+    let mut seat_check = Vec::new();
     for key in keys("seat")? {
         let mut s = seat.clone();
         let nums = numbers(&key);
@@ -376,14 +391,40 @@ pub fn sensitivity(inp: &Inputs) -> Result<Vec<Table>, String> {
         }
         let ours = op.at(base, &s, speed, class, &[("seat.z", Weighting::Wk)])?;
         rows.extend(rows_a_aw(&key, &th.a_aw(&["sensitivity", "seat", &key])?, &ours, &[Axis::Vertical]));
+        // Cross-check through the seat FMU's own linear model (fmu_seat::linear, the FMU's
+        // equations without friction and stops): occupant PSD = |T_h|^2 x floor PSD of the
+        // coupled vehicle.
+        let mut fp = sp.clone();
+        fp.configuration = if nums.len() >= 2 { 2 } else { 0 };
+        (fp.m_s, fp.m_h, fp.k_h, fp.c_h) = (s.m_s, s.m_h, s.k_h, s.c_h);
+        if nums.len() >= 2 {
+            (fp.f_ns, fp.zeta_s) = (nums[0], nums[1]);
+        }
+        let resolved = fp.resolve()?;
+        let veh = Vehicle::assemble(base, Variant::Dof12, Some(&s))?;
+        let v = speed / 3.6;
+        let tr = Travel { vehicle: &veh, wheelbase: base.l_d + base.l_t, speed: v };
+        let spec = Spectrum::iso8608_letter(class).map_err(|e| e.to_string())?;
+        let road = inp.road_scale;
+        let floor_psd = move |f: f64| road * spec.temporal_density_hz(f, v);
+        let f = super::linear::log_grid(OPERATING_BAND.0, OPERATING_BAND.1, 4001);
+        let floor = tr.psd(&["floor.z"], &floor_psd, &f)?;
+        let mut ms = 0.0;
+        for k in 1..f.len() {
+            let g = |i: usize| floor[0][i] * fmu_seat::linear::transmissibility(&resolved, f[i])[1].norm_sqr();
+            ms += 0.5 * (g(k) + g(k - 1)) * (f[k] - f[k - 1]);
+        }
+        seat_check.push(format!("{key}: {:.3} vs {:.3} m/s2 ({:+.2}%)", ms.sqrt(), ours[0].0, 100.0 * (ms.sqrt() / ours[0].0 - 1.0)));
     }
     out.push(Table {
         id: "5-4",
         title: format!("Suspension seats (f_ns, zeta_s by Eqs 5.4-5.5), occupant vertical at the seat interface, {}", common.replace("operator-station floor, ", "")),
         target: false,
         rows,
-        notes: vec![format!("Seat suspension k_s, c_s from f_ns, zeta_s by the seat FMU's Eqs 5.4-5.5 (fmu_seat::params) on its m_h = {} kg, m_s = {} kg; cushion k_h, c_h as the vehicle's data file (the nominal cushion seat).", sp.m_h, sp.m_s)],
+        notes: vec![format!("Seat suspension k_s, c_s from f_ns, zeta_s by the seat FMU's Eqs 5.4-5.5 (fmu_seat::params) on its m_h = {} kg, m_s = {} kg; cushion k_h, c_h as the vehicle's data file (the nominal cushion seat).", sp.m_h, sp.m_s), format!("Cross-check through the seat FMU's equations: the occupant a from fmu_seat::linear::transmissibility (the Seat FMU's model without friction and end stops) times the floor PSD of the coupled vehicle, against the table's a: {}.", seat_check.join("; "))],
     });
+
+    }
 
     // Table 5-5: axle suspension k_a = n k_t, c_a by Eq 5.6 with zeta_a of Table 5-5.
     let mut rows = Vec::new();
@@ -427,6 +468,7 @@ pub fn sensitivity(inp: &Inputs) -> Result<Vec<Table>, String> {
         notes: vec![format!("Interpretation: X_a (axle from the articulation) is taken as l_t, the axle's distance from the body c.g., since the model has no articulation point. Resulting geometry (the thesis prints 0.87/1.13 WB, 0.71/1.29 l_a*, 0.97/1.03 l_d*):\n\n{geo}")],
     });
 
+    if all {
     // Tables 5-7/5-8: configurations A (6cyl), B (4cyl rear frame), C (heavier front frame).
     let mut rows = Vec::new();
     let m_d = th.f64(&["vehicle", "6cyl", "m_d"])?;
@@ -469,6 +511,6 @@ pub fn sensitivity(inp: &Inputs) -> Result<Vec<Table>, String> {
         rows,
         notes: vec![format!("A = the 6cyl data set; B = the 4cyl data set (its shorter rear frame, Table 4-1); C = A with the added mass of Table 5-7 on the body, placed where it raises the static drum load by the printed amount (the printed drum load grows by more than the added mass, so the mass must sit ahead of the drum axis: an interpretation, the thesis gives no geometry). m_1 = drum mass + static drum-mount load of the model. The thesis's Table 5-8 header gives l_a*, l_d* ratios 1.17/0.89 (B) and 1.45/0.72 (C).\n\n{cfg}")],
     });
-    let _ = nominal;
+    }
     Ok(out)
 }

@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 /// The parsed reference file.
+#[derive(Clone)]
 pub struct Thesis {
     pub path: PathBuf,
     root: toml::Table,
