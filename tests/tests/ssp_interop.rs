@@ -183,3 +183,75 @@ fn the_exported_package_follows_ssp_1_0() {
         println!("broken {what}: {}", stdout.lines().next().unwrap_or(""));
     }
 }
+
+/// A seat on the terrain through connections with a gain: a small system for the transformation.
+fn seat_with_gain(dir: &Path, gain: f64) -> System {
+    let text = format!(
+        r#"
+[experiment]
+stop = 10.0
+step = {STEP:?}
+algorithm = "jacobi"
+[signals.terrain]
+kind = "terrain"
+profile = "iso-C"
+seed = 4
+speed_kmh = 10.0
+[instances.seat]
+fmu = "{seat}"
+parameters = {{ configuration = 2 }}
+[[connections]]
+from = "terrain.front.z"
+to = "seat.floor.z"
+gain = {gain:?}
+[[connections]]
+from = "terrain.front.v"
+to = "seat.floor.v"
+gain = {gain:?}
+[output]
+record = ["seat.operator.a"]
+"#,
+        seat = fmu_path("Seat").display()
+    );
+    let path = dir.join("gain.toml");
+    std::fs::write(&path, text).unwrap();
+    System::load(&path).unwrap()
+}
+
+#[test]
+fn a_connection_gain_is_a_linear_transformation_libcosim_applies_and_the_fmpy_runner_refuses() {
+    let dir = tempfile::tempdir().unwrap();
+    let system = seat_with_gain(dir.path(), 0.5);
+    let ssp = dir.path().join("gain.ssp");
+    let warnings = harness::ssp::export(&system, &fmu_path("Terrain"), &ssp).unwrap();
+    assert!(warnings.iter().any(|w| w.contains("ssc:LinearTransformation") && w.contains("FMPy")), "{warnings:?}");
+    assert!(run_python("validate_ssp.py", &[ssp.display().to_string()]).trim_end().ends_with("OK"), "the transformation is SSP 1.0");
+    let csv = dir.path().join("gain.csv");
+    let args = |out: &Path| vec![ssp.display().to_string(), format!("{STEP:?}"), "10.0".into(), out.display().to_string(), "seat.operator.a".into()];
+    run_python("run_libcosim.py", &args(&csv));
+    let (_, rows) = read_csv(&csv);
+    let (_, cols) = harness_run(&system, Algorithm::Jacobi, &["seat.operator.a".to_string()]);
+    let ours = &cols[0][1..];
+    let peak = ours.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let worst = ours.iter().zip(&rows).fold(0.0_f64, |m, (a, r)| m.max((a - r[1]).abs()));
+    println!("gain 0.5: libcosim vs harness, operator acceleration: largest difference {:.2e} of the peak {peak:.3e}", worst / peak);
+    assert!(worst <= 1e-9 * peak, "libcosim with ssc:LinearTransformation vs harness gain: {worst:e} of peak {peak:e}");
+    // Halving the excitation halves the linear seat's response: the factor did act.
+    let (_, full) = harness_run(&seat_with_gain(dir.path(), 1.0), Algorithm::Jacobi, &["seat.operator.a".to_string()]);
+    let peak_full = full[0].iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    assert!((peak / peak_full - 0.5).abs() < 1e-6, "gain 0.5 peak {peak} vs gain 1 peak {peak_full}");
+
+    let out = Command::new(python_tool("python")).arg(python_script("run_fmpy_ssp.py")).args(args(&dir.path().join("fmpy.csv"))).output().unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("ignores connection transformations"), "the FMPy runner must refuse a transformation it would ignore:\n{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn export_errors_name_the_terrain_fmu() {
+    let dir = tempfile::tempdir().unwrap();
+    let system = seat_with_gain(dir.path(), 1.0);
+    let missing = dir.path().join("no/Terrain.fmu");
+    let e = harness::ssp::export(&system, &missing, &dir.path().join("a.ssp")).unwrap_err().to_string();
+    assert!(e.contains("signal 'terrain'") && e.contains(&missing.display().to_string()) && e.contains("cargo xtask fmu"), "{e}");
+    let e = harness::ssp::export(&system, &fmu_path("Seat"), &dir.path().join("b.ssp")).unwrap_err().to_string();
+    assert!(e.contains("has no Integer parameter 'profile'") && e.contains("Seat.fmu"), "{e}");
+}
