@@ -472,14 +472,17 @@ pub fn sensor_for(symbol: &str) -> Option<&'static str> {
 }
 
 /// Transit rms table (Eq 5.1 over 0.5-20 Hz, Eqs 4.12-4.17) vs Tables 4-4/4-5.
-pub fn rms_table(machine: Machine, p: &RideParams, sl: &SeatLinear) -> Result<String, String> {
+pub fn rms_table(machine: Machine, p: &RideParams, sl: &SeatLinear, k_h_printed: f64) -> Result<String, String> {
     let t = Transit::load(machine)?;
     let psd = crate::analysis::track_psd(t.s0, t.n1, t.n2, t.speed);
     let wb = p.l_d + p.l_t;
     let mut s = String::new();
-    let _ = writeln!(s, "Transit at {:.0} km/h on the test track of Section 4.2.2 (S_g(Omega_0) = {} m^3/cycle, N1 = {}, N2 = {}), overall rms 0.5-20 Hz (Eq 5.1; m/s^2, rad/s^2) against Tables 4-4/4-5 (reported, not fitted):\n\n| sensor | measured | thesis 7-DOF | ours 7-DOF | thesis 12-DOF | ours 12-DOF |\n|---|---|---|---|---|---|", t.speed * 3.6, t.s0, t.n1, t.n2);
-    let v7 = Vehicle::assemble(p, Variant::Dof7, Some(sl))?;
-    let v12 = Vehicle::assemble(p, Variant::Dof12, Some(sl))?;
+    // The same with Table 4-1's cushion k_h = 22 kN/m (damping ratio as assumed), for the choice.
+    let mut soft = sl.clone();
+    soft.k_h = k_h_printed;
+    soft.c_h = 2.0 * ZETA_CUSHION * (soft.k_h * soft.m_h).sqrt();
+    let _ = writeln!(s, "Transit at {:.0} km/h on the test track of Section 4.2.2 (S_g(Omega_0) = {} m^3/cycle, N1 = {}, N2 = {}), overall rms 0.5-20 Hz (Eq 5.1; m/s^2, rad/s^2) against Tables 4-4/4-5 (reported, not fitted); \"22k\" columns: the same vehicle with Table 4-1's cushion k_h = 22 kN/m:\n\n| sensor | measured | thesis 7-DOF | ours 7-DOF | ours 7-DOF 22k | thesis 12-DOF | ours 12-DOF | ours 12-DOF 22k |\n|---|---|---|---|---|---|---|---|", t.speed * 3.6, t.s0, t.n1, t.n2);
+    let vs = [Vehicle::assemble(p, Variant::Dof7, Some(sl))?, Vehicle::assemble(p, Variant::Dof7, Some(&soft))?, Vehicle::assemble(p, Variant::Dof12, Some(sl))?, Vehicle::assemble(p, Variant::Dof12, Some(&soft))?];
     for (i, sym) in t.sensors.iter().enumerate() {
         let ours = |v: &Vehicle| -> Result<String, String> {
             Ok(match sensor_for(sym) {
@@ -487,7 +490,7 @@ pub fn rms_table(machine: Machine, p: &RideParams, sl: &SeatLinear) -> Result<St
                 None => "not modelled".into(),
             })
         };
-        let _ = writeln!(s, "| {sym} | {} | {} | {} | {} | {} |", t.measured[i], t.model_7dof[i], ours(&v7)?, t.model_12dof[i], ours(&v12)?);
+        let _ = writeln!(s, "| {sym} | {} | {} | {} | {} | {} | {} | {} |", t.measured[i], t.model_7dof[i], ours(&vs[0])?, ours(&vs[1])?, t.model_12dof[i], ours(&vs[2])?, ours(&vs[3])?);
     }
     let _ = writeln!(s);
     Ok(s)
@@ -530,7 +533,8 @@ pub fn report(cmd: &str, fits: &[(Machine, DataFile, GroupBest)], samples: usize
         let m2 = two.modes()?;
         let _ = writeln!(s, "### 2-DOF (Eqs 2.1-2.4)\n\nSection 4.4: modes near {} and {} Hz. Ours: {:.3} Hz (zeta {:.3}) and {:.3} Hz (zeta {:.3}), deviations {:+.1}% and {:+.1}%.\n", t.two_dof[0], t.two_dof[1], m2[0].f_n, m2[0].zeta, m2[1].f_n, m2[1].zeta, 100.0 * (m2[0].f_n / t.two_dof[0] - 1.0), 100.0 * (m2[1].f_n / t.two_dof[1] - 1.0));
 
-        s += &rms_table(*machine, &p, &sl)?;
+        let k_h_printed = data.seat.get("k_h_printed").map(|e| e.value).ok_or("seat entry k_h_printed (Table 4-1) missing")?;
+        s += &rms_table(*machine, &p, &sl, k_h_printed)?;
 
         // Reachable range of each labelled mode over the whole bounds box (random sampling).
         let mut rng = ChaCha8Rng::seed_from_u64(7);
@@ -564,8 +568,9 @@ pub fn report(cmd: &str, fits: &[(Machine, DataFile, GroupBest)], samples: usize
         }
         let _ = writeln!(s);
         let ratio = chain_min_ratio(seat.m_h, p.m_c + seat.m_s);
-        let f22 = (22.0e3 / seat.m_h).sqrt() / (2.0 * PI);
-        let _ = writeln!(s, "Cushion and cab bounce: an occupant m_h = {} kg on a cushion on a platform of {} kg (m_c + m_s) on its mounts forms a two-mass chain whose two frequencies are at least a factor {:.3} apart for any stiffnesses (`chain_min_ratio`); the thesis's z_c = 5.6 Hz and z_h = 6.1 Hz are a factor {:.3} apart, so no positive k_h, k_cf, k_cr place both (the body and pitch couplings add DOFs but do not remove the bound's cause, the small mass ratio). With Table 4-1's k_h = 22 kN/m the uncoupled cushion frequency is {:.2} Hz. Choice: k_h is fitted within the 3-7 Hz range of Section 5.2.3 together with the other unknowns; the remaining deviations of z_c / z_h are shown above.\n", seat.m_h, p.m_c + seat.m_s, ratio, 6.1 / 5.6, f22);
+        let f22 = (k_h_printed / seat.m_h).sqrt() / (2.0 * PI);
+        let tr = Transit::load(*machine)?;
+        let _ = writeln!(s, "Cushion and cab bounce: an occupant m_h = {} kg on a cushion on a platform of {} kg (m_c + m_s) on its mounts forms a two-mass chain whose two frequencies are at least a factor {:.3} apart for any stiffnesses (`chain_min_ratio`); the thesis's z_c = 5.6 Hz and z_h = 6.1 Hz are a factor {:.3} apart, so no positive k_h, k_cf, k_cr place both (the body and pitch couplings add DOFs but do not remove the bound's cause, the small mass ratio). With Table 4-1's k_h = 22 kN/m the uncoupled cushion frequency is {:.2} Hz. Choice: k_h is fitted within the 3-7 Hz range of Section 5.2.3 together with the other unknowns, so that the modal targets (the acceptance criterion of the model) are met wherever they can be: z_c = 5.6 Hz is kept and z_h is left about 20% high, the best any cushion gives with z_c on target. Evidence for the other reading, shown in the transit table above: the thesis's rms values put the seat below the platform (Table 4-4/4-5 model columns z_h/z_c = {:.2} (7-DOF) and {:.2} (12-DOF) for this machine; Table 5-4 vs 5-2 for the 6cyl: 2.72 at the seat vs 3.21 at the floor), i.e. an isolating, soft cushion as Table 4-1's 22 kN/m gives (columns 22k), while the identified stiff cushion amplifies. The seat FMU's k_h (and `SeatLinear::k_h`) selects either.\n", seat.m_h, p.m_c + seat.m_s, ratio, 6.1 / 5.6, f22, tr.model_7dof[4] / tr.model_7dof[3], tr.model_12dof[4] / tr.model_12dof[3]);
     }
     let _ = writeln!(s, "## Bounds of the identified parameters\n\n| unknown | lower | upper | reason |\n|---|---|---|---|");
     for u in &UNKNOWNS {

@@ -54,6 +54,7 @@ fn table_4_1_values_equal_the_shared_transcription() {
         }
         assert_eq!(d.seat["m_s"].value, v["m_s"].as_float().unwrap());
         assert_eq!(d.seat["m_h"].value, v["m_h"].as_float().unwrap());
+        assert_eq!(d.seat["k_h_printed"].value, v["k_h_z"].as_float().unwrap());
         assert_eq!(v["k_a_z"].as_str(), Some("infinite"));
         assert_eq!(d.ride["axle_suspension"].value, 0.0, "Table 4-1: k_a infinite, the axle is bolted");
     }
