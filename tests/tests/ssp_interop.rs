@@ -72,7 +72,8 @@ fn compare(harness_t: &[f64], harness_cols: &[Vec<f64>], other: &[Vec<f64>], fro
             pairs.push((k, row));
         }
     }
-    assert!(pairs.len() as f64 >= 0.99 * (STOP - from) / STEP, "only {} rows matched the harness's times", pairs.len());
+    let stop = harness_t[harness_t.len() - 1];
+    assert!(pairs.len() as f64 >= 0.99 * (stop - from) / STEP, "only {} rows matched the harness's times", pairs.len());
     (0..harness_cols.len())
         .map(|j| {
             let a: Vec<f64> = pairs.iter().map(|(k, _)| harness_cols[j][*k]).collect();
@@ -254,4 +255,28 @@ fn export_errors_name_the_terrain_fmu() {
     assert!(e.contains("signal 'terrain'") && e.contains(&missing.display().to_string()) && e.contains("cargo xtask fmu"), "{e}");
     let e = harness::ssp::export(&system, &fmu_path("Seat"), &dir.path().join("b.ssp")).unwrap_err().to_string();
     assert!(e.contains("has no Integer parameter 'profile'") && e.contains("Seat.fmu"), "{e}");
+}
+
+#[test]
+fn libcosim_runs_the_12_dof_vehicle_with_a_suspension_seat_like_the_harness() {
+    // The scenario's variants go through export-ssp like through run: `--set` overrides.
+    let dir = tempfile::tempdir().unwrap();
+    fmu_path("Ride");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../harness/scenarios/transit.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let sets = ["ride.dof=12".to_string(), "seat.configuration=2".into(), "seat.f_ns=1.0".into(), "seat.zeta_s=0.2".into()];
+    let mut system = System::parse_with(&text, &path, &sets).unwrap_or_else(|e| panic!("{e}"));
+    let stop = 20.0;
+    system.experiment.stop = stop;
+    let ssp = export(&system, dir.path());
+    let names = system.output.record.clone().unwrap();
+    let csv = dir.path().join("libcosim.csv");
+    let args: Vec<String> = [ssp.display().to_string(), format!("{STEP:?}"), format!("{stop:?}"), csv.display().to_string()].into_iter().chain(names.iter().cloned()).collect();
+    run_python("run_libcosim.py", &args);
+    let (_, rows) = read_csv(&csv);
+    let (t, cols) = harness_run(&system, Algorithm::Jacobi, &names);
+    for (name, (ra, rb, drms, dpeak)) in names.iter().zip(compare(&t, &cols, &rows, FROM)) {
+        println!("12-DOF, seat f_ns 1.0 Hz: libcosim {name:<24} rms {ra:.6e} vs {rb:.6e}, largest difference {:.2e} of peak", dpeak);
+        assert!(drms < 1e-6 && dpeak < 1e-6, "12-DOF vehicle, {name}: libcosim differs from the harness's Jacobi run by {drms:e} in rms, {dpeak:e} of the peak");
+    }
 }
