@@ -19,3 +19,5 @@ pub mod run;
 pub mod study;
 pub mod evaluate;
 pub mod ssp;
+pub mod bench;
+pub mod shard;

@@ -116,6 +116,31 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Benchmarks: the transit vehicle through the master vs a minimal FMI loop and vs the
+    /// monolithic in-process model, the FMI boundary per call, the compaction vehicle, libcosim
+    /// and FMPy on the exported SSP, a sweep on 1 vs all cores, memory of long runs, `reproduce`
+    /// end to end. Prints a Markdown table (BENCHMARKS.md records one).
+    Bench {
+        /// Only these sections (comma separated): transit, boundary, compaction, third-party,
+        /// sweep, memory, reproduce
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+        /// Simulated seconds of the transit vehicle
+        #[arg(long, default_value_t = 120.0)]
+        transit_stop: f64,
+        /// Simulated hours of the long memory run (the short one is 1/16 of it)
+        #[arg(long, default_value_t = 8.0)]
+        memory_hours: f64,
+        /// Python with libcosimpy and FMPy (default: the project's .venv)
+        #[arg(long)]
+        python: Option<PathBuf>,
+        /// Internal: one memory measurement of this many hours in this process
+        #[arg(long, hide = true)]
+        memory_child: Option<f64>,
+        /// Internal: reduce or stream
+        #[arg(long, hide = true, default_value = "reduce")]
+        memory_mode: String,
+    },
 }
 
 fn main() -> ExitCode {
@@ -205,6 +230,14 @@ fn run(cli: Cli) -> harness::Result<()> {
                     f.a8.map_or(String::new(), |a8| format!("  A(8) {a8:.3} m/s2: {}", f.eu_verdict.as_deref().unwrap_or("")))
                 );
             }
+        }
+        Command::Bench { only, transit_stop, memory_hours, python, memory_child, memory_mode } => {
+            let mut opts = harness::bench::Options { only, transit_stop, memory_hours, ..Default::default() };
+            if let Some(p) = python {
+                opts.python = p;
+            }
+            opts.memory_child = memory_child.map(|h| (h, memory_mode));
+            harness::bench::run(&opts)?;
         }
         Command::Reproduce { out, quick, calibrate, quiet } => {
             let out = out.unwrap_or_else(|| harness::reproduce::repo_root().join("results"));

@@ -130,6 +130,8 @@ pub struct Master {
     parameters: Vec<Vec<(usize, Value)>>,
     /// (column, slot)
     recorded: Vec<(String, usize, Option<String>)>,
+    /// One recorded row, filled from the slots before it goes to the sink (sized once).
+    row: Vec<f64>,
     record_every: usize,
     /// Guarded Real slots that feed connections, with the label of a connection each feeds.
     guarded: Vec<(usize, String)>,
@@ -137,6 +139,24 @@ pub struct Master {
     guard: Vec<Growth>,
     pub warnings: Vec<String>,
     verbose: Vec<bool>,
+}
+
+/// Where recorded rows go: kept in memory ([`Recording`]), or streamed to disk / reduced on
+/// the fly by the caller, so that a long run's memory does not grow with its duration.
+pub trait Sink {
+    /// One recorded row: the time and the values in the order of [`Master::recorded_columns`].
+    /// Called from the stepping loop: an implementation should not allocate per row.
+    fn row(&mut self, t: f64, values: &[f64]) -> Result<()>;
+}
+
+impl Sink for Recording {
+    fn row(&mut self, t: f64, values: &[f64]) -> Result<()> {
+        self.push_time(t);
+        for &v in values {
+            self.push_value(v);
+        }
+        Ok(())
+    }
 }
 
 /// How far a run got, for a useful error.
@@ -317,6 +337,7 @@ impl Master {
             stop: start + steps as f64 * step,
             tolerance,
             parameters: r.parameters,
+            row: vec![0.0; recorded.len()],
             recorded,
             record_every,
             guarded,
@@ -472,8 +493,10 @@ impl Master {
         Ok(())
     }
 
-    fn step_instance(&mut self, i: usize, t: f64) -> Result<()> {
-        match self.instances[i].do_step(t, self.step)? {
+    /// Steps instance i from t to t_next; the step is their difference, so that every FMU's
+    /// own time lands exactly on the next communication point (as FMPy does).
+    fn step_instance(&mut self, i: usize, t: f64, t_next: f64) -> Result<()> {
+        match self.instances[i].do_step(t, t_next - t)? {
             StepOutcome::Completed => Ok(()),
             StepOutcome::Discarded => {
                 let log = self.instances[i].recent_log();
@@ -518,19 +541,31 @@ impl Master {
         Ok(())
     }
 
-    fn record_row(&self, rec: &mut Recording, t: f64) {
-        rec.push_time(t);
-        for (_, s, _) in &self.recorded {
-            rec.push_value(self.values[*s]);
+    fn record_row<S: Sink + ?Sized>(&mut self, sink: &mut S, t: f64) -> Result<()> {
+        for (j, (_, s, _)) in self.recorded.iter().enumerate() {
+            self.row[j] = self.values[*s];
         }
+        sink.row(t, &self.row)
+    }
+
+    /// The recorded columns (name, unit), in the order of the values a [`Sink`] receives.
+    pub fn recorded_columns(&self) -> Vec<(String, Option<String>)> {
+        self.recorded.iter().map(|(n, _, u)| (n.clone(), u.clone())).collect()
     }
 
     /// Runs from start to stop and returns the recorded values.
     pub fn run(&mut self, options: &RunOptions) -> Result<Recording> {
-        self.initialize()?;
         let rows = self.steps / self.record_every + 2;
-        let mut rec = Recording::with_capacity(self.recorded.iter().map(|(n, _, u)| (n.clone(), u.clone())).collect(), rows);
-        self.record_row(&mut rec, self.start);
+        let mut rec = Recording::with_capacity(self.recorded_columns(), rows);
+        self.run_into(options, &mut rec)?;
+        Ok(rec)
+    }
+
+    /// Runs from start to stop, handing every recorded row to `sink` as it is produced: with a
+    /// sink that streams to disk or reduces on the fly, memory does not grow with the duration.
+    pub fn run_into<S: Sink + ?Sized>(&mut self, options: &RunOptions, sink: &mut S) -> Result<()> {
+        self.initialize()?;
+        self.record_row(sink, self.start)?;
         let bar = if options.progress && self.steps >= 10_000 {
             let b = indicatif::ProgressBar::new(self.steps as u64);
             b.set_style(
@@ -552,7 +587,7 @@ impl Master {
                         self.write(i)?;
                     }
                     for i in 0..self.instances.len() {
-                        self.step_instance(i, t)?;
+                        self.step_instance(i, t, t_next)?;
                     }
                     for i in 0..self.instances.len() {
                         self.read(i)?;
@@ -562,7 +597,7 @@ impl Master {
                     for o in 0..self.order.len() {
                         let i = self.order[o];
                         self.write(i)?;
-                        self.step_instance(i, t)?;
+                        self.step_instance(i, t, t_next)?;
                         self.read(i)?;
                     }
                 }
@@ -571,7 +606,7 @@ impl Master {
             if (k + 1) % self.record_every == 0 || k + 1 == self.steps {
                 // Signals recorded at t_{k+1} too, like the FMU outputs.
                 self.evaluate_signals(t_next);
-                self.record_row(&mut rec, t_next);
+                self.record_row(sink, t_next)?;
             }
             if let Some(b) = &bar
                 && k % 1000 == 0
@@ -585,7 +620,7 @@ impl Master {
         for inst in self.instances.iter_mut() {
             inst.terminate()?;
         }
-        Ok(rec)
+        Ok(())
     }
 }
 
