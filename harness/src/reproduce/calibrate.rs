@@ -99,9 +99,24 @@ pub fn target_tables(inp: &Inputs) -> Result<Vec<Table>, String> {
         t.push(tables::transit(inp, m)?);
     }
     t.push(tables::operating(inp)?);
-    t.extend(tables::sensitivity_tables(inp, false)?);
+    t.extend(tables::sensitivity_tables(inp, false, None)?);
     Ok(t)
 }
+
+/// The model table `id` alone.
+pub fn single_table(inp: &Inputs, id: &str) -> Result<Table, String> {
+    match id {
+        "4-2" => tables::modes(inp, Machine::FourCyl),
+        "4-3" => tables::modes(inp, Machine::SixCyl),
+        "4-4" => tables::transit(inp, Machine::FourCyl),
+        "4-5" => tables::transit(inp, Machine::SixCyl),
+        "5-1" => tables::operating(inp),
+        _ => tables::sensitivity_tables(inp, false, Some(id))?.into_iter().next().ok_or_else(|| format!("no model table {id}")),
+    }
+}
+
+/// The nine model tables of the target.
+pub const TARGET_IDS: [&str; 9] = ["4-2", "4-3", "4-4", "4-5", "5-1", "5-2", "5-3", "5-5", "5-6"];
 
 pub fn objective_of(tables: &[Table]) -> f64 {
     let mut j = 0.0;
@@ -117,12 +132,17 @@ pub fn objective_of(tables: &[Table]) -> f64 {
     j
 }
 
-fn objective(base: &Inputs, u: &[f64]) -> f64 {
-    let x: Vec<f64> = u.iter().zip(&UNKNOWNS).map(|(u, k)| k.lo + u.clamp(0.0, 1.0) * (k.hi - k.lo)).collect();
-    match target_tables(&apply(base, &x)) {
-        Ok(t) => objective_of(&t),
-        Err(_) => f64::INFINITY,
-    }
+fn to_x(u: &[f64]) -> Vec<f64> {
+    u.iter().zip(&UNKNOWNS).map(|(u, k)| k.lo + u.clamp(0.0, 1.0) * (k.hi - k.lo)).collect()
+}
+
+fn objective(base: &Inputs, u: &[f64], only: Option<&str>) -> f64 {
+    let inp = apply(base, &to_x(u));
+    let t = match only {
+        None => target_tables(&inp),
+        Some(id) => single_table(&inp, id).map(|t| vec![t]),
+    };
+    t.map_or(f64::INFINITY, |t| objective_of(&t))
 }
 
 /// Nelder-Mead on the unit cube (points clamped), `evals` objective evaluations at most.
@@ -193,6 +213,8 @@ pub struct Calibration {
     pub starts: usize,
     pub seed: u64,
     pub inputs: Inputs,
+    /// Best rms ln of each model table fitted alone (coarse grid), from the joint optimum.
+    pub alone: Vec<(String, f64)>,
 }
 
 /// Fits the unknowns; `starts` includes the committed point.
@@ -205,18 +227,32 @@ pub fn calibrate(base: &Inputs, starts: usize, evals: usize, seed: u64) -> Resul
     }
     let previous = GRID_DIVISOR.swap(8, Ordering::Relaxed);
     let runs: Vec<(Vec<f64>, f64, usize)> = inits.par_iter().map(|u| {
-        let f = |v: &[f64]| objective(base, v);
+        let f = |v: &[f64]| objective(base, v, None);
         // A restart from the best point found tightens the simplex after the first descent.
         let (u1, _, e1) = nelder_mead(&f, u, 0.2, evals / 2);
         let (u2, j2, e2) = nelder_mead(&f, &u1, 0.05, evals / 2);
         (u2, j2, e1 + e2)
     }).collect();
-    GRID_DIVISOR.store(previous, Ordering::Relaxed);
     let best = runs.iter().min_by(|a, b| a.1.total_cmp(&b.1)).ok_or("no calibration start")?;
+    // Each table fitted alone from the joint optimum: if a table cannot reach the target even
+    // when the others are ignored, the joint target is out of reach in these bounds (as far as
+    // a local search from the joint optimum finds).
+    let alone: Vec<(String, f64)> = TARGET_IDS
+        .par_iter()
+        .map(|id| {
+            let f = |v: &[f64]| objective(base, v, Some(id));
+            let (u1, _, _) = nelder_mead(&f, &best.0, 0.2, evals / 4);
+            let (u2, _, _) = nelder_mead(&f, &u1, 0.05, evals / 4);
+            let rms = single_table(&apply(base, &to_x(&u2)), id).ok().and_then(|t| t.rms_log()).unwrap_or(f64::NAN);
+            (id.to_string(), rms)
+        })
+        .collect();
+    GRID_DIVISOR.store(previous, Ordering::Relaxed);
     let x: Vec<f64> = best.0.iter().zip(&UNKNOWNS).map(|(u, k)| k.lo + u * (k.hi - k.lo)).collect();
     let inputs = apply(base, &x);
     Ok(Calibration {
         command: "harness reproduce --calibrate".into(),
+        alone,
         objective: objective_of(&target_tables(&inputs)?),
         committed_objective: objective_of(&target_tables(base)?),
         evals: runs.iter().map(|r| r.2).sum(),
@@ -232,6 +268,10 @@ pub fn to_toml(c: &Calibration, cmd: &str) -> String {
     let mut s = format!("# Joint calibration written by `{cmd}`; do not edit by hand. Objective {:.5} (committed fmu-ride parameters: {:.5}).\n# Fitted to Tables 4-2, 4-3, 4-4, 4-5, 5-1, 5-2, 5-3, 5-5, 5-6 of the thesis together; same values for both machines.\n[calibration]\ncommand = \"{cmd}\"\nseed = {}\nstarts = {}\nevaluations = {}\n\n[values]\n", c.objective, c.committed_objective, c.seed, c.starts, c.evals);
     for (u, x) in UNKNOWNS.iter().zip(&c.x) {
         let _ = writeln!(s, "{} = {{ value = {x:.6}, lo = {}, hi = {}, at_bound = {}, why = \"{}\" }}", u.name, u.lo, u.hi, at_bound(u, *x), u.why);
+    }
+    let _ = writeln!(s, "\n# Best rms ln(ours/thesis) of each table fitted alone from the joint optimum (coarse grid).\n[alone]");
+    for (id, r) in &c.alone {
+        let _ = writeln!(s, "\"{id}\" = {r:.5}");
     }
     s
 }
@@ -261,6 +301,7 @@ pub fn load(base: &Inputs, path: &std::path::Path) -> Result<Option<Calibration>
         seed: int("seed") as u64,
         x,
         inputs,
+        alone: t.get("alone").and_then(|v| v.as_table()).map(|a| TARGET_IDS.iter().filter_map(|id| a.get(*id).and_then(|v| v.as_float()).map(|r| (id.to_string(), r))).collect()).unwrap_or_default(),
     }))
 }
 

@@ -173,6 +173,14 @@ fn calibration_section(inp: &Inputs, opts: &Options, summary: &mut String) -> Re
     md += &calibrate::markdown(&c, &calibrate::committed(inp));
     let _ = writeln!(md, "\nTarget (rms ln <= {} in every model table, every cell within tolerance): {}. {}\n", report::RMS_LOG_TARGET, if met && cells_ok { "**met**" } else { "**not met** with this parameter set" }, if met && cells_ok { "" } else { "What keeps it from the target is listed per cell below; an unknown at its bound means the published tables pull it beyond the physical range. Structural limits no parameter can move: x_h is not modelled (2 cells per model column of Tables 4-4/4-5), and the 7-DOF model has no fore-aft coordinates, so its x_b and x_c at the c.g. are zero while the thesis prints 0.04-0.14." });
     let _ = writeln!(md, "{}", report::summary(&t));
+    if !c.alone.is_empty() {
+        let _ = writeln!(md, "Each model table fitted alone (same unknowns and bounds, local search from the joint optimum, coarse grid): the best rms ln(ours/thesis) a table reaches when the other eight are ignored. A table above {} here cannot meet the target jointly either, as far as this search finds.\n\n| table | joint fit | fitted alone | reachable alone |\n|---|---|---|---|", report::RMS_LOG_TARGET);
+        for (id, r) in &c.alone {
+            let joint = t.iter().find(|x| x.id == id).and_then(|x| x.rms_log()).unwrap_or(f64::NAN);
+            let _ = writeln!(md, "| {id} | {joint:.3} | {r:.3} | {} |", if *r <= report::RMS_LOG_TARGET { "yes" } else { "**no**" });
+        }
+        let _ = writeln!(md);
+    }
     for tb in &t {
         let mut tb = tb.clone();
         tb.title = format!("{} (calibrated)", tb.title);

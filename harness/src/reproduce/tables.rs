@@ -332,11 +332,13 @@ pub fn static_loads(p: &RideParams, s: &SeatLinear) -> Result<(f64, f64), String
 
 /// The sensitivity tables 5-2..5-8.
 pub fn sensitivity(inp: &Inputs) -> Result<Vec<Table>, String> {
-    sensitivity_tables(inp, true)
+    sensitivity_tables(inp, true, None)
 }
 
 /// Tables 5-2..5-8; `all = false` leaves out 5-4 and 5-8 (not in the fit target), for the calibration's inner loop.
-pub fn sensitivity_tables(inp: &Inputs, all: bool) -> Result<Vec<Table>, String> {
+/// `only`: compute that table alone (the calibration's per-table fits).
+pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result<Vec<Table>, String> {
+    let want = |id: &str| only.is_none_or(|o| o == id);
     let th = &inp.thesis;
     let op = Operating { th, road: inp.road_scale };
     let (speed, class) = (10.0, "C");
@@ -346,6 +348,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool) -> Result<Vec<Table>, String>
     let keys = |k: &str| -> Result<Vec<String>, String> { Ok(th.table(&["sensitivity", k])?.keys().cloned().collect()) };
     let common = "12-DOF 6cyl, 10 km/h, ISO class C (as Table 5-1), operator-station floor, 0.5-80 Hz";
 
+    if want("5-2") {
     // Table 5-2: drum mounts, stiffness and damping together, x and z alike (section 5.2.3).
     let mut rows = Vec::new();
     for key in keys("drum_mounts")? {
@@ -363,6 +366,9 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool) -> Result<Vec<Table>, String>
     }
     out.push(Table { id: "5-2", title: format!("Drum mounts (k_d^x, k_d^z, c_d^x, c_d^z scaled together; 0.16 = pneumatic drum suspension k_d = k_t, c_d = c_t), {common}"), target: true, rows, notes: vec![] });
 
+    }
+
+    if want("5-3") {
     // Table 5-3: operator-station mounts, k_cj^x, k_cj^z and damping scaled together.
     let mut rows = Vec::new();
     for key in keys("cab_mounts")? {
@@ -373,7 +379,9 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool) -> Result<Vec<Table>, String>
     }
     out.push(Table { id: "5-3", title: format!("Operator-station mounts (k_cj^x, k_cj^z and damping scaled together), {common}"), target: true, rows, notes: vec![] });
 
-    if all {
+    }
+
+    if all && want("5-4") {
     // Table 5-4: suspension seats (Eqs 5.4-5.5), occupant vertical at the seat interface.
     let mut rows = Vec::new();
     let sp = fmu_seat::params::SeatParameters::default();
@@ -426,6 +434,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool) -> Result<Vec<Table>, String>
 
     }
 
+    if want("5-5") {
     // Table 5-5: axle suspension k_a = n k_t, c_a by Eq 5.6 with zeta_a of Table 5-5.
     let mut rows = Vec::new();
     let (m2, _) = static_loads(base, seat)?;
@@ -440,16 +449,19 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool) -> Result<Vec<Table>, String>
     }
     out.push(Table { id: "5-5", title: format!("Rear-axle suspension (k_a = n k_t, c_a by Eq 5.6 with zeta_a = {}), {common}", identify::ZETA_AXLE), target: true, rows, notes: vec![format!("Eq 5.6 with our static rear-axle load m_2 = {m2:.0} kg (from the statics of the model), m_w = {} kg.", base.m_w)] });
 
-    // Table 5-6: axle position X_a scaled.
-    let mut rows = Vec::new();
-    let wb = base.l_d + base.l_t;
-    let mut geo = String::from("| case | wheelbase / WB | l_a* / l_a* nominal | l_d* / l_d* nominal |\n|---|---|---|---|\n");
+    }
+
     let star = |p: &RideParams| {
         let ms = p.m_b + p.m_c + p.m_e;
         let x = (p.m_c * p.l_c - p.m_e * p.l_e) / ms;
         (p.l_t + x, p.l_d - x)
     };
     let (la0, ld0) = star(base);
+    if want("5-6") {
+    // Table 5-6: axle position X_a scaled.
+    let mut rows = Vec::new();
+    let wb = base.l_d + base.l_t;
+    let mut geo = String::from("| case | wheelbase / WB | l_a* / l_a* nominal | l_d* / l_d* nominal |\n|---|---|---|---|\n");
     for key in keys("axle_position")? {
         let mut p = base.clone();
         let f = first_number(&key).ok_or_else(|| format!("axle_position key `{key}` has no factor"))?;
@@ -468,7 +480,9 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool) -> Result<Vec<Table>, String>
         notes: vec![format!("Interpretation: X_a (axle from the articulation) is taken as l_t, the axle's distance from the body c.g., since the model has no articulation point. Resulting geometry (the thesis prints 0.87/1.13 WB, 0.71/1.29 l_a*, 0.97/1.03 l_d*):\n\n{geo}")],
     });
 
-    if all {
+    }
+
+    if all && want("5-8") {
     // Tables 5-7/5-8: configurations A (6cyl), B (4cyl rear frame), C (heavier front frame).
     let mut rows = Vec::new();
     let m_d = th.f64(&["vehicle", "6cyl", "m_d"])?;
