@@ -71,6 +71,9 @@ pub struct Derived {
 pub struct RideFmu {
     /// 4 or 6: which data set gives the start values.
     pub machine: i32,
+    /// Mass carried rigidly at the seat point (kg): the seat frame m_s of a cushion-only seat;
+    /// 0 when the seat FMU models its own suspension mass.
+    pub seat_floor_mass: f64,
     /// 2, 7 or 12: model variant.
     pub dof: i32,
     /// Input hold between communication points: 0 zero-order; 1 the elevations move on with their
@@ -98,7 +101,8 @@ impl Default for RideFmu {
     fn default() -> Self {
         let machine = Machine::SixCyl;
         let p = RideParams::for_machine(machine).expect("the embedded data files are valid (tested)");
-        RideFmu { machine: machine.cylinders(), dof: 12, input_hold: 2, prev_rates: None, g: 9.81, p, overrides: vec![None; PARAMS.len()], u: [0.0; NU], uh: [0.0; NU], x: Vec::new(), d: Derived::default(), scratch: Vec::new() }
+        let seat_floor_mass = crate::analysis::SeatLinear::for_machine(machine).expect("the embedded data files are valid (tested)").m_s;
+        RideFmu { machine: machine.cylinders(), seat_floor_mass, dof: 12, input_hold: 2, prev_rates: None, g: 9.81, p, overrides: vec![None; PARAMS.len()], u: [0.0; NU], uh: [0.0; NU], x: Vec::new(), d: Derived::default(), scratch: Vec::new() }
     }
 }
 
@@ -191,7 +195,14 @@ impl RideFmu {
     /// The assembled chassis of the current parameters.
     pub fn linear_model(&self) -> Result<LinearModel, String> {
         Machine::from_cylinders(self.machine)?;
-        LinearModel::chassis(&self.p, Variant::from_dof(self.dof)?)
+        let mut lm = LinearModel::chassis(&self.p, Variant::from_dof(self.dof)?)?;
+        if self.seat_floor_mass > 0.0 {
+            // The cushion-only seat's frame m_s moves with the floor (k_s infinite): its inertia
+            // belongs here, since the seat FMU only sees the floor's displacement and velocity.
+            let row = lm.floor_row();
+            lm.add_point_mass(&row, self.seat_floor_mass);
+        }
+        Ok(lm)
     }
 
     /// Output `k` from the state and the inputs as set (0 before initialisation).
@@ -339,6 +350,7 @@ impl Model for RideFmu {
             V::integer_parameter("dof", "Model variant: 2 (Eqs 2.1-2.4), 7 (Eqs 2.5-2.7) or 12 (Eqs 2.10-2.18); the seat DOFs are the seat FMU's", |m| m.dof, |m, n| m.dof = n).range(2.0, 12.0),
             V::integer_parameter("input_hold", "Input hold between communication points: 0 zero-order; 1 the elevations move on with the supplied rates; 2 (default) in addition the rates move on with their slope from the last two communication points", |m| m.input_hold, |m, n| m.input_hold = n).range(0.0, 2.0),
             V::parameter("g", "Gravity, for the static loads", |m| m.g, |m, x| m.g = x).unit("m/s2").range(0.0, 100.0),
+            V::parameter("seat.floor_mass", "Mass carried rigidly at the seat point: the seat frame m_s of a cushion-only seat (start: Table 4-1 m_s, the test vehicles); set 0 when the seat FMU has a suspension and models m_s itself", |m| m.seat_floor_mass, |m, x| m.seat_floor_mass = x).unit("kg").range(0.0, 1000.0),
         ];
         let acc = param_vars!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48);
         assert_eq!(acc.len(), PARAMS.len(), "one accessor per parameter");

@@ -42,8 +42,18 @@ fn sine_response_equals_the_frf_in_amplitude_and_phase() {
     let speed = 10.0 / 3.6;
     let amp = 0.01;
     let h = 1e-3;
-    for (machine, dof) in [(6, 12), (4, 7), (6, 2)] {
-        let mut fmu = RideFmu::new(machine, dof);
+    // (machine, dof, axle suspension): the last case has the wheel DOF z_w on k_a, c_a (Eq 2.14).
+    for (machine, dof, axle) in [(6, 12, false), (4, 7, false), (6, 2, false), (4, 12, true)] {
+        let new = || {
+            let mut m = RideFmu::new(machine, dof);
+            // The chassis alone, as the library's vehicle without a seat.
+            m.seat_floor_mass = 0.0;
+            if axle {
+                m.set_param("axle_suspension", 1.0).unwrap();
+            }
+            m
+        };
+        let mut fmu = new();
         fmu.initialize(0.0).unwrap();
         let p = fmu.p.clone();
         let wheelbase = p.l_d + p.l_t;
@@ -51,7 +61,7 @@ fn sine_response_equals_the_frf_in_amplitude_and_phase() {
         let veh = Vehicle::assemble(&p, Variant::from_dof(dof).unwrap(), None).unwrap();
         for f in [1.3, 4.5, 9.0] {
             let w = 2.0 * PI * f;
-            let mut fmu = RideFmu::new(machine, dof);
+            let mut fmu = new();
             fmu.initialize(0.0).unwrap();
             let outs = ["body.z.a", "cab.phi.a", "floor.z", "ff.x.a", "drum_mount.force"];
             let mut rec: Vec<Vec<f64>> = vec![Vec::new(); outs.len()];
@@ -103,6 +113,7 @@ fn static_equilibrium_for_held_inputs() {
     for dof in [2, 7, 12] {
         // Both contacts raised alike: a rigid heave, no spring deflects.
         let mut fmu = RideFmu::new(6, dof);
+        fmu.seat_floor_mass = 0.0; // the lever rule below counts the chassis masses
         let lift = 0.03;
         fmu.set_input(input("drum.z"), lift);
         fmu.set_input(input("rear.z"), lift);

@@ -20,18 +20,27 @@ fn get<M: Model>(m: &M, name: &str) -> f64 {
 
 #[test]
 fn ride_and_seat_fmus_coupled_equal_the_assembled_vehicle() {
+    // A suspension seat (the seat FMU carries m_s) and the cushion-only seat of the test vehicles
+    // (m_s moves with the floor: the ride FMU carries it as seat.floor_mass).
+    for suspended in [true, false] {
+        coupled_case(suspended);
+    }
+}
+
+fn coupled_case(suspended: bool) {
     let (k_s, c_s) = (8.0e3, 600.0);
     let mut ride = RideFmu::new(6, 12);
+    let mut seat = SeatFmu::default();
+    ride.seat_floor_mass = if suspended { 0.0 } else { seat.params.m_s };
     ride.initialize(0.0).unwrap();
     let p = ride.p.clone();
-    let mut seat = SeatFmu::default();
-    seat.params.configuration = 1;
+    seat.params.configuration = if suspended { 1 } else { 0 };
     seat.params.k_s = k_s;
     seat.params.c_s = c_s;
     seat.params.f_s = 0.0;
     seat.params.delta_s = 1.0; // no end stops within the motion
     seat.initialize(0.0).unwrap();
-    let sl = SeatLinear { m_s: seat.params.m_s, m_h: seat.params.m_h, k_s: Some(k_s), c_s, k_h: seat.params.k_h, c_h: seat.params.c_h };
+    let sl = SeatLinear { m_s: seat.params.m_s, m_h: seat.params.m_h, k_s: suspended.then_some(k_s), c_s, k_h: seat.params.k_h, c_h: seat.params.c_h };
     let veh = Vehicle::assemble(&p, Variant::Dof12, Some(&sl)).unwrap();
     let (f, amp, h) = (2.5, 0.005, 5e-4);
     let w = 2.0 * PI * f;
@@ -70,6 +79,6 @@ fn ride_and_seat_fmus_coupled_equal_the_assembled_vehicle() {
     let got = Complex::new((a * cc - b * sc) / det, (b * ss - a * sc) / det);
     let want = veh.sensor_frf_travel("seat.z", w, veh.wheelbase, speed).unwrap() * amp;
     let err = (got - want).norm() / want.norm();
-    eprintln!("seat port coupling error {:.3}%", 100.0 * err);
+    eprintln!("seat port coupling error (suspended: {suspended}) {:.3}%", 100.0 * err);
     assert!(err < 0.01, "co-simulation {got} vs assembled FRF {want}: {:.2}%", 100.0 * err);
 }
