@@ -50,3 +50,18 @@ fn report_is_written_and_the_drum_suspension_statement_is_evaluated() {
         assert!((d.ours.unwrap() / r.ours.unwrap() - 2.0).abs() < 1e-9, "{}", r.label);
     }
 }
+
+#[test]
+fn committed_calibration_is_within_bounds_and_improves_the_fit() {
+    let inp = inputs();
+    let c = reproduce::calibrate::load(&inp, &reproduce::calibration_file()).unwrap().expect("harness/src/reproduce/calibration.toml is committed");
+    for (u, x) in reproduce::calibrate::UNKNOWNS.iter().zip(&c.x) {
+        assert!((u.lo..=u.hi).contains(x), "{} = {x} outside [{}, {}]", u.name, u.lo, u.hi);
+    }
+    // Re-evaluated here at full resolution: the calibrated set fits the nine tables better than
+    // the frequency-only identification, and the objective is what the tables give.
+    let t = reproduce::calibrate::target_tables(&c.inputs).unwrap();
+    assert_eq!(t.len(), 9);
+    assert!((reproduce::calibrate::objective_of(&t) - c.objective).abs() < 1e-12);
+    assert!(c.objective < c.committed_objective, "{} vs {}", c.objective, c.committed_objective);
+}

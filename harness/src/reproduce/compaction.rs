@@ -221,7 +221,7 @@ pub fn run(inp: &Inputs, repo: &Path, opts: &Options) -> Result<Compaction, Stri
     let mut sprung: Vec<f64> = numbers(&txt("sprung_mass")).into_iter().filter(|x| (1000.0..5000.0).contains(x)).collect();
     sprung.sort_by(f64::total_cmp);
     sprung.dedup();
-    let studies = vec![
+    let studies = [
         Study { fig: "fig5-2", title: "drum static load (configurations A/B/C)", thesis: txt("drum_load"), variants: group("drum load") },
         Study { fig: "fig5-3", title: "front-axle sprung mass (drum mass fixed)", thesis: txt("sprung_mass"), variants: sprung.iter().map(|s| (format!("sprung {s:.0} kg (m_1 {:.0} kg)", s + m_d_cfg), Variant { m_1: Some(s + m_d_cfg), m_d: Some(m_d_cfg), ..Variant::default() })).collect() },
         Study { fig: "fig5-4", title: "drum unsprung mass", thesis: txt("unsprung_mass"), variants: group("unsprung") },

@@ -280,8 +280,8 @@ pub fn operating(inp: &Inputs) -> Result<Table, String> {
         for class in classes {
             let thesis = th.a_aw(&["operating", key, class])?;
             let ours = op.floor(&inp.p6, &inp.s6, *speed, class)?;
-            for k in 1..3 {
-                fit.push((class.clone(), (thesis.0[k] / ours[k].0).ln()));
+            for (t, o) in thesis.0.iter().zip(&ours).skip(1) {
+                fit.push((class.clone(), (t / o.0).ln()));
             }
             rows.extend(rows_a_aw(&format!("{speed:.0} km/h class {class}"), &thesis, &ours, &Axis::TABLE5));
         }
