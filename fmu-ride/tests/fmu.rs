@@ -315,3 +315,18 @@ fn variable_table_gives_a_valid_model_description() {
         assert!(xml.contains(&format!("name=\"{name}\"")), "{name} missing");
     }
 }
+
+/// The static loads count the seat frame carried at the floor in every variant.
+#[test]
+fn static_loads_include_the_seat_floor_mass() {
+    for dof in [2, 7, 12] {
+        let mut a = RideFmu::new(4, dof);
+        a.seat_floor_mass = 0.0;
+        a.initialize(0.0).unwrap();
+        let mut b = RideFmu::new(4, dof);
+        b.seat_floor_mass = 10.0;
+        b.initialize(0.0).unwrap();
+        let total = |m: &RideFmu| var(m, "static.drum_mount_load") + var(m, "static.rear_tire_load");
+        assert!((total(&b) - total(&a) - 10.0 * 9.81).abs() < 1e-6, "dof {dof}: {} vs {}", total(&b), total(&a));
+    }
+}
