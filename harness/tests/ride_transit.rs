@@ -4,10 +4,7 @@
 //! vehicle, profile PSD and band (0.5-20 Hz, Tables 4-4/4-5): within 3%.
 //!
 //! Statistics as in agreement.rs: four seeds of 295 s each, mean squares averaged.
-//! PENDING: move to harness/tests/ once `cargo xtask fmu` packages Ride.fmu (files in pending/
-//! are not compiled). Verified on 2026-12-14 with a Ride.fmu built from the fmu-ride working
-//! tree (HARNESS_FMU_DIR pointing at it): cab z -1.59%, body z -0.87%, body pitch -0.65%,
-//! operator -1.59%.
+//! Measured: cab z -1.59%, body z -0.87%, body pitch -0.65%, operator -1.59%.
 
 mod common;
 use common::*;

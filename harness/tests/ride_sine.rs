@@ -4,14 +4,8 @@
 //! frequency-domain library for the same vehicle, within 1.5% (the held floor velocity costs
 //! up to 0.9% on the operator at 13.4 Hz with 2.5e-4 s).
 //!
-//! PENDING: move to harness/tests/ once `cargo xtask fmu` packages Ride.fmu (files in pending/
-//! are not compiled). Measured on 2026-12-14 with a Ride.fmu built from the fmu-ride working
-//! tree: the ride FMU alone (no seat) matches its FRF within 0.013% at 4.85, 8.2, 13.4 Hz and
-//! 0.09% at 1.65 Hz. With the seat it FAILS by -2.2% (4.85 Hz) to +5% (8.2 Hz): Seat.fmu in
-//! cushion-only mode does not return the inertia of m_s to the floor (fmu-seat/src/fmu.rs
-//! `base()` passes a zero floor acceleration, so seat.force lacks -m_s a_floor, and changing m_s
-//! does not change the result), while the library bolts m_s to the floor. With m_s = 0.1 kg on
-//! both sides the harness agrees within 0.15% (cab) and 0.9% (operator).
+//! The cushion-only seat's frame m_s moves with the floor: Ride.fmu carries it (its
+//! `seat.floor_mass`, start m_s), as the library bolts m_s to the floor.
 
 mod common;
 use common::*;
