@@ -42,3 +42,16 @@ fn overrides_reach_parameters_and_signals() {
     let e = System::parse_with(&text, &p, &["cab.k=1".into()]).err().unwrap().to_string();
     assert!(e.contains("no instance or signal named 'cab'"), "{e}");
 }
+
+#[test]
+fn cushion_seat_scenarios_use_the_identified_vehicle_cushion() {
+    // The scenario files repeat the identified cushion of fmu-ride's data; they must not drift.
+    let seat = fmu_ride::analysis::SeatLinear::for_machine(fmu_ride::params::Machine::SixCyl).unwrap();
+    for p in scenarios() {
+        let sys = System::load(&p).unwrap();
+        let Some(inst) = sys.instances.get("seat").filter(|i| i.fmu.ends_with("Seat.fmu")) else { continue };
+        let get = |k: &str| inst.parameters.get(k).and_then(|v| v.as_float()).unwrap_or_else(|| panic!("{}: seat.{k} is not set", p.display()));
+        assert_eq!(get("k_h"), seat.k_h, "{}: seat.k_h", p.display());
+        assert_eq!(get("c_h"), seat.c_h, "{}: seat.c_h", p.display());
+    }
+}
