@@ -13,6 +13,7 @@
 
 pub mod calibrate;
 pub mod compaction;
+pub mod cosim;
 pub mod explain;
 pub mod figures;
 pub mod linear;
@@ -122,19 +123,6 @@ pub fn conclusions(inp: &Inputs, tables: &[Table]) -> Result<Vec<Statement>, Str
     Ok(out)
 }
 
-/// The time-domain cross-check of a transit row through Terrain + Ride + Seat FMUs needs
-/// Ride.fmu; say plainly whether it ran.
-fn cross_check(repo: &Path) -> String {
-    let ride = repo.join("target").join("fmu").join("Ride.fmu");
-    if ride.exists() {
-        format!("## Co-simulation cross-check
-
-{} exists, but the cross-check of a transit row through harness/scenarios/transit.toml is not wired into `harness reproduce` yet: run `harness run harness/scenarios/transit.toml --set ride.dof=12` and compare `ride.cab.z.a` with Table 4-5 above.\n", ride.display())
-    } else {
-        format!("## Co-simulation cross-check\n\nNot run: {} is not packaged (fmu-ride's FMU is still in progress; `cargo xtask fmu` packages it once registered). The transit tables above come from the frequency-domain library only.\n", ride.display())
-    }
-}
-
 /// Where the committed calibration lives (rewritten by `harness reproduce --calibrate`).
 pub fn calibration_file() -> PathBuf {
     repo_root().join("harness").join("src").join("reproduce").join("calibration.toml")
@@ -201,6 +189,13 @@ pub fn run(opts: &Options) -> Result<Outcome, String> {
     let mut statements = conclusions(&inp, &tables)?;
     let mut figures = figures::linear(&inp, &opts.out)?;
     let comp = if opts.linear_only { None } else { Some(compaction::run(&inp, &repo, opts)?) };
+    let cosim_md = if opts.linear_only {
+        String::new()
+    } else {
+        let (m, st) = cosim::run(&inp, &repo, opts.quick)?;
+        statements.extend(st);
+        m
+    };
     if let Some(c) = &comp {
         statements.extend(c.statements.clone());
         figures.extend(c.figures.clone());
@@ -215,7 +210,7 @@ pub fn run(opts: &Options) -> Result<Outcome, String> {
     let _ = writeln!(md, "{}", explain::identification(&inp, &tables)?);
     let (probes, base_mode) = explain::probes(&inp)?;
     let _ = writeln!(md, "{}", explain::probe_table(&inp, &tables, &probes, base_mode));
-    let _ = writeln!(md, "{}", cross_check(&repo));
+    md += &cosim_md;
     let _ = writeln!(md, "## Tables\n");
     for t in &tables {
         md += &report::table(t);
