@@ -59,7 +59,9 @@ impl Default for CompactionFmu {
             soil: p.soil,
             machine: p.machine,
             numerics: p.numerics,
-            ground_following: true,
+            // Off by default: coupled to Ride.fmu the moving ground line acts inside the
+            // drum-mount feedback loop and destabilised the 7-DOF vehicle (measured, harness/tests/compaction_vehicle.rs).
+            ground_following: false,
             phase_rule: 0,
             f_v_in: p.machine.f_v,
             mount_force_in: 0.0,

@@ -203,6 +203,7 @@ fn ground_following_keeps_drum_z_centred_while_the_soil_sinks() {
     let mut a = M::default();
     set_real(&mut a, "eps", 0.34);
     let mut b = a.clone();
+    set_real(&mut a, "drum.ground_following", 1.0);
     set_real(&mut b, "drum.ground_following", 0.0);
     let h = 1e-4;
     a.initialize(0.0).unwrap();
