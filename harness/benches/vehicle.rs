@@ -18,16 +18,32 @@ fn transit(c: &mut Criterion) {
     g.sample_size(10);
     // Load (unpack, dlopen, instantiate) outside the timing: a run is initialise + step + record.
     g.bench_function("master, built-in terrain", |b| {
-        b.iter_batched(|| Master::new(&builtin).unwrap(), |mut m| black_box(m.run(&RunOptions { progress: false }).unwrap()), criterion::BatchSize::PerIteration)
+        b.iter_batched(
+            || Master::new(&builtin).unwrap(),
+            |mut m| black_box(m.run(&RunOptions { progress: false }).unwrap()),
+            criterion::BatchSize::PerIteration,
+        )
     });
     g.bench_function("master, Terrain.fmu", |b| {
-        b.iter_batched(|| Master::new(&three).unwrap(), |mut m| black_box(m.run(&RunOptions { progress: false }).unwrap()), criterion::BatchSize::PerIteration)
+        b.iter_batched(
+            || Master::new(&three).unwrap(),
+            |mut m| black_box(m.run(&RunOptions { progress: false }).unwrap()),
+            criterion::BatchSize::PerIteration,
+        )
     });
     g.bench_function("minimal FMI loop, Terrain.fmu (time inside the FMUs)", |b| {
-        b.iter_batched(|| DirectLoop::new(&three).unwrap(), |mut d| black_box(d.run().unwrap()), criterion::BatchSize::PerIteration)
+        b.iter_batched(
+            || DirectLoop::new(&three).unwrap(),
+            |mut d| black_box(d.run().unwrap()),
+            criterion::BatchSize::PerIteration,
+        )
     });
     g.bench_function("monolithic in-process, no FMI", |b| {
-        b.iter_batched(|| Monolithic::new(&builtin).unwrap(), |mut m| black_box(m.run().unwrap()), criterion::BatchSize::PerIteration)
+        b.iter_batched(
+            || Monolithic::new(&builtin).unwrap(),
+            |mut m| black_box(m.run().unwrap()),
+            criterion::BatchSize::PerIteration,
+        )
     });
     g.finish();
 }
@@ -37,7 +53,11 @@ fn compaction(c: &mut Criterion) {
     let mut g = c.benchmark_group("compaction vehicle, 1e-4 s, 0.5 s");
     g.sample_size(10);
     g.bench_function("master", |b| {
-        b.iter_batched(|| Master::new(&sys).unwrap(), |mut m| black_box(m.run(&RunOptions { progress: false }).unwrap()), criterion::BatchSize::PerIteration)
+        b.iter_batched(
+            || Master::new(&sys).unwrap(),
+            |mut m| black_box(m.run(&RunOptions { progress: false }).unwrap()),
+            criterion::BatchSize::PerIteration,
+        )
     });
     g.finish();
 }

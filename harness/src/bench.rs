@@ -42,7 +42,10 @@ pub fn repo_root() -> PathBuf {
 
 /// Loads a system file, optionally with another stop time.
 pub fn load_system(path: &Path, stop: Option<f64>, sets: &[String]) -> Result<System> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
     let mut sys = System::parse_with(&text, path, sets)?;
     if let Some(s) = stop {
         sys.experiment.stop = s;
@@ -78,7 +81,15 @@ pub fn time_master(sys: &System) -> Result<(Timed, Recording)> {
     let t1 = Instant::now();
     let rec = m.run(&RunOptions { progress: false })?;
     let run_s = t1.elapsed().as_secs_f64();
-    Ok((Timed { load_s, run_s, steps: sys.steps(), fmus: sys.instances.len() }, rec))
+    Ok((
+        Timed {
+            load_s,
+            run_s,
+            steps: sys.steps(),
+            fmus: sys.instances.len(),
+        },
+        rec,
+    ))
 }
 
 /// The same FMI calls as the master's Jacobi loop (SetReal, DoStep, GetReal per FMU per step)
@@ -133,7 +144,11 @@ impl DirectLoop {
             };
             recorded.push((instance, out_index(instance, variable, &mut out_vars)));
         }
-        let out_vrs: Vec<Vec<u32>> = out_vars.iter().enumerate().map(|(i, vs)| vs.iter().map(|&v| refs[i].variables[v].value_reference).collect()).collect();
+        let out_vrs: Vec<Vec<u32>> = out_vars
+            .iter()
+            .enumerate()
+            .map(|(i, vs)| vs.iter().map(|&v| refs[i].variables[v].value_reference).collect())
+            .collect();
         let mut instances = Vec::new();
         for (name, f) in r.instance_names.iter().zip(&fmus) {
             instances.push(f.instantiate(name, false)?);
@@ -154,7 +169,19 @@ impl DirectLoop {
         }
         let in_buf = in_vrs.iter().map(|v: &Vec<u32>| vec![0.0; v.len()]).collect();
         let out_buf = out_vrs.iter().map(|v| vec![0.0; v.len()]).collect();
-        Ok(DirectLoop { instances, in_vrs, in_src, in_buf, out_vrs, out_buf, recorded, start: e.start, step: e.step, steps: sys.steps(), _fmus: fmus })
+        Ok(DirectLoop {
+            instances,
+            in_vrs,
+            in_src,
+            in_buf,
+            out_vrs,
+            out_buf,
+            recorded,
+            start: e.start,
+            step: e.step,
+            steps: sys.steps(),
+            _fmus: fmus,
+        })
     }
 
     fn set_inputs(&mut self, i: usize) -> Result<()> {
@@ -217,13 +244,19 @@ pub struct Direct<M: Model> {
 
 impl<M: Model> Default for Direct<M> {
     fn default() -> Self {
-        Direct { model: M::default(), vars: M::variables() }
+        Direct {
+            model: M::default(),
+            vars: M::variables(),
+        }
     }
 }
 
 impl<M: Model> Direct<M> {
     fn find(&self, name: &str) -> Result<&Variable<M>> {
-        self.vars.iter().find(|v| v.name == name).ok_or_else(|| Error::Other(format!("{} has no variable '{name}'", M::NAME)))
+        self.vars
+            .iter()
+            .find(|v| v.name == name)
+            .ok_or_else(|| Error::Other(format!("{} has no variable '{name}'", M::NAME)))
     }
 
     pub fn getter(&self, name: &str) -> Result<fn(&M) -> f64> {
@@ -280,16 +313,30 @@ pub const MONOLITHIC_COLUMNS: [&str; 4] = ["ride.floor.z", "seat.seat.force", "r
 impl Monolithic {
     /// From transit12.toml (or a variant with the same instances and signal).
     pub fn new(sys: &System) -> Result<Monolithic> {
-        let spec = sys.signals.get("terrain").ok_or_else(|| Error::Other("the monolithic vehicle needs the signal 'terrain'".into()))?;
+        let spec = sys
+            .signals
+            .get("terrain")
+            .ok_or_else(|| Error::Other("the monolithic vehicle needs the signal 'terrain'".into()))?;
         let terrain = crate::source::Signal::new(spec, "terrain", sys.experiment.start).map_err(Error::Other)?;
         let mut ride = Direct::<fmu_ride::RideFmu>::default();
         let mut seat = Direct::<fmu_seat::SeatFmu>::default();
         for (inst, params) in [("ride", &sys.instances["ride"].parameters), ("seat", &sys.instances["seat"].parameters)] {
             for (k, v) in params.iter() {
-                if inst == "ride" { ride.set_parameter(k, v)? } else { seat.set_parameter(k, v)? }
+                if inst == "ride" {
+                    ride.set_parameter(k, v)?
+                } else {
+                    seat.set_parameter(k, v)?
+                }
             }
         }
-        Ok(Monolithic { terrain, ride, seat, start: sys.experiment.start, step: sys.experiment.step, steps: sys.steps() })
+        Ok(Monolithic {
+            terrain,
+            ride,
+            seat,
+            start: sys.experiment.start,
+            step: sys.experiment.step,
+            steps: sys.steps(),
+        })
     }
 
     pub fn run(&mut self) -> Result<Vec<f64>> {
@@ -349,7 +396,10 @@ impl Model for Trivial {
     const DESCRIPTION: &'static str = "y = u, nothing to integrate: the FMI boundary's own cost";
     const DOCUMENTATION: &'static str = "";
     fn variables() -> Vec<Variable<Self>> {
-        vec![Variable::input("u", "input", |m: &Trivial| m.u, |m: &mut Trivial, v| m.u = v), Variable::output("y", "output", |m: &Trivial| m.y)]
+        vec![
+            Variable::input("u", "input", |m: &Trivial| m.u, |m: &mut Trivial, v| m.u = v),
+            Variable::output("y", "output", |m: &Trivial| m.y),
+        ]
     }
     fn initialize(&mut self, _start_time: f64) -> std::result::Result<(), String> {
         self.y = self.u;
@@ -382,11 +432,16 @@ impl TrivialSlave {
         });
         let guid = std::ffi::CString::new(fmi2_slave::description::guid::<Trivial>()).map_err(|e| Error::Other(e.to_string()))?;
         // SAFETY: NUL-terminated strings and callbacks that outlive the call (and the instance).
-        let c = unsafe { fmi2_slave::ffi::instantiate::<Trivial>(c"bench".as_ptr(), f::fmi2Type_fmi2CoSimulation, guid.as_ptr(), c"".as_ptr(), &*callbacks, 0, 0) };
+        let c =
+            unsafe { fmi2_slave::ffi::instantiate::<Trivial>(c"bench".as_ptr(), f::fmi2Type_fmi2CoSimulation, guid.as_ptr(), c"".as_ptr(), &*callbacks, 0, 0) };
         if c.is_null() {
             return Err(Error::Other("Trivial: fmi2Instantiate failed".into()));
         }
-        let s = TrivialSlave { c, _callbacks: callbacks, time: 0.0 };
+        let s = TrivialSlave {
+            c,
+            _callbacks: callbacks,
+            time: 0.0,
+        };
         // SAFETY: a valid component.
         let ok = unsafe {
             fmi2_slave::ffi::setup_experiment::<Trivial>(c, 0, 0.0, 0.0, 0, 0.0) == f::fmi2Status_fmi2OK
@@ -456,7 +511,14 @@ pub struct Reduce {
 
 impl Reduce {
     pub fn new(columns: usize, from: f64) -> Reduce {
-        Reduce { from, n: 0, sum: vec![0.0; columns], sum_sq: vec![0.0; columns], min: vec![f64::INFINITY; columns], max: vec![f64::NEG_INFINITY; columns] }
+        Reduce {
+            from,
+            n: 0,
+            sum: vec![0.0; columns],
+            sum_sq: vec![0.0; columns],
+            min: vec![f64::INFINITY; columns],
+            max: vec![f64::NEG_INFINITY; columns],
+        }
     }
 
     pub fn rms(&self, j: usize) -> f64 {
@@ -487,7 +549,10 @@ pub struct StreamCsv {
 
 impl StreamCsv {
     pub fn create(path: &Path, columns: &[(String, Option<String>)]) -> Result<StreamCsv> {
-        let io = |e| Error::Io { path: path.to_path_buf(), source: e };
+        let io = |e| Error::Io {
+            path: path.to_path_buf(),
+            source: e,
+        };
         let mut w = std::io::BufWriter::with_capacity(1 << 16, std::fs::File::create(path).map_err(io)?);
         let mut header = String::from("\"time\"");
         for (n, _) in columns {
@@ -498,7 +563,10 @@ impl StreamCsv {
     }
 
     pub fn finish(mut self) -> Result<()> {
-        self.w.flush().map_err(|e| Error::Io { path: self.path.clone(), source: e })
+        self.w.flush().map_err(|e| Error::Io {
+            path: self.path.clone(),
+            source: e,
+        })
     }
 }
 
@@ -511,7 +579,10 @@ impl Sink for StreamCsv {
             }
             self.w.write_all(b"\n")
         })();
-        r.map_err(|e| Error::Io { path: self.path.clone(), source: e })
+        r.map_err(|e| Error::Io {
+            path: self.path.clone(),
+            source: e,
+        })
     }
 }
 
@@ -533,13 +604,30 @@ pub struct Options {
     pub memory_child: Option<(f64, String)>,
     /// Python with libcosimpy and FMPy (default: the project's .venv).
     pub python: PathBuf,
-    /// Skip third-party runs (no Python).
-    pub quiet: bool,
+    /// The seed study (`seeds` section): number of seeds, simulated seconds per run.
+    pub seeds: usize,
+    pub seed_stop: f64,
+    /// Run only this shard of the seed study and write its results to `shard_out`.
+    pub shard: Option<crate::shard::Shard>,
+    pub shard_out: Option<PathBuf>,
+    /// Merge these shard files into the seed study's report instead of running anything.
+    pub merge: Vec<PathBuf>,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { only: vec![], transit_stop: 120.0, memory_hours: 8.0, memory_child: None, python: repo_root().join(".venv/bin/python"), quiet: false }
+        Options {
+            only: vec![],
+            transit_stop: 120.0,
+            memory_hours: 8.0,
+            memory_child: None,
+            python: repo_root().join(".venv/bin/python"),
+            seeds: 32,
+            seed_stop: 120.0,
+            shard: None,
+            shard_out: None,
+            merge: vec![],
+        }
     }
 }
 
@@ -568,6 +656,20 @@ pub fn run(opts: &Options) -> Result<String> {
     if let Some((hours, mode)) = &opts.memory_child {
         return memory_child(*hours, mode);
     }
+    if !opts.merge.is_empty() {
+        let files = opts
+            .merge
+            .iter()
+            .map(|p| crate::shard::ShardFile::<SeedResult>::read(p))
+            .collect::<std::result::Result<Vec<_>, _>>()
+            .map_err(Error::Other)?;
+        let report = seed_report(&crate::shard::merge(files).map_err(Error::Other)?);
+        print!("{report}");
+        return Ok(report);
+    }
+    if opts.only.iter().any(|o| o == "seeds") {
+        return seeds(opts);
+    }
     let on = |s: &str| opts.only.is_empty() || opts.only.iter().any(|o| o == s);
     if opts.only.iter().any(|o| o == "profile") {
         // For a profiler (perf record, valgrind --tool=callgrind): nothing but the master's loop
@@ -578,7 +680,12 @@ pub fn run(opts: &Options) -> Result<String> {
         return Ok(line);
     }
     let mut t = Table { lines: vec![] };
-    t.line(format!("harness bench, {} ({} cores available; load average {})", now_utc(), std::thread::available_parallelism().map_or(1, |n| n.get()), loadavg()));
+    t.line(format!(
+        "harness bench, {} ({} cores available; load average {})",
+        now_utc(),
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        loadavg()
+    ));
     t.line(String::new());
     t.line("| benchmark | result | note |".into());
     t.line("| --- | --- | --- |".into());
@@ -624,11 +731,17 @@ pub fn run(opts: &Options) -> Result<String> {
 }
 
 fn now_utc() -> String {
-    std::process::Command::new("date").args(["-u", "+%Y-%m-%d %H:%M UTC"]).output().map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string()).unwrap_or_default()
+    std::process::Command::new("date")
+        .args(["-u", "+%Y-%m-%d %H:%M UTC"])
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_default()
 }
 
 fn loadavg() -> String {
-    std::fs::read_to_string("/proc/loadavg").map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" ")).unwrap_or_default()
+    std::fs::read_to_string("/proc/loadavg")
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_default()
 }
 
 /// Column of a row-major recording.
@@ -665,11 +778,11 @@ fn transit(opts: &Options, t: &mut Table) -> Result<f64> {
     let steps = builtin.steps();
     let (b_s, (b_t, b_rec)) = best_of(3, || time_master(&builtin).map(|(tm, r)| (tm.run_s, (tm, r))))?;
     let (f_s, (f_t, _)) = best_of(3, || time_master(&three).map(|(tm, r)| (tm.run_s, (tm, r))))?;
-    let (d_s, _) = best_of(3, || {
+    let (d_s, d_rec) = best_of(3, || {
         let mut d = DirectLoop::new(&three)?;
         let t0 = Instant::now();
         let rec = d.run()?;
-        Ok((t0.elapsed().as_secs_f64(), rec.len()))
+        Ok((t0.elapsed().as_secs_f64(), rec))
     })?;
     let (m_s, m_rec) = best_of(3, || {
         let mut m = Monolithic::new(&builtin)?;
@@ -679,7 +792,10 @@ fn transit(opts: &Options, t: &mut Table) -> Result<f64> {
     })?;
     let per = |s: f64| s / steps as f64 * 1e6;
     t.row(
-        &format!("transit vehicle, master, built-in terrain + Ride (12-DOF) + Seat FMUs, 1 ms, {} s, record every step", opts.transit_stop),
+        &format!(
+            "transit vehicle, master, built-in terrain + Ride (12-DOF) + Seat FMUs, 1 ms, {} s, record every step",
+            opts.transit_stop
+        ),
         format!("{:.3} us/step", per(b_s)),
         format!("{steps} steps in {}; load {}", secs(b_s), secs(b_t.load_s)),
     );
@@ -688,10 +804,22 @@ fn transit(opts: &Options, t: &mut Table) -> Result<f64> {
         format!("{:.3} us/step", per(f_s)),
         format!("{} in {}; load {}", steps, secs(f_s), secs(f_t.load_s)),
     );
-    t.row("same FMI calls from a minimal loop (time inside the 3 FMUs)", format!("{:.3} us/step", per(d_s)), format!("{}", secs(d_s)));
+    t.row(
+        "same FMI calls from a minimal loop (time inside the 3 FMUs)",
+        format!("{:.3} us/step", per(d_s)),
+        format!("{}", secs(d_s)),
+    );
     let own = (f_s - d_s) / (3.0 * steps as f64) * 1e6;
-    t.row("**master's own cost** (master - minimal loop) / (3 FMUs x steps)", format!("{:.3} us per FMU per step", own), "goal <= 0.3".into());
-    t.row("monolithic in-process (terrain library + ride + seat models, no FMI)", format!("{:.3} us/step", per(m_s)), format!("{}", secs(m_s)));
+    t.row(
+        "**master's own cost** (master - minimal loop) / (3 FMUs x steps)",
+        format!("{:.3} us per FMU per step", own),
+        "goal <= 0.3".into(),
+    );
+    t.row(
+        "monolithic in-process (terrain library + ride + seat models, no FMI)",
+        format!("{:.3} us/step", per(m_s)),
+        format!("{}", secs(m_s)),
+    );
     t.row(
         "**FMI-coupled / monolithic** (master, built-in terrain)",
         format!("{:.2}x", b_s / m_s),
@@ -699,10 +827,32 @@ fn transit(opts: &Options, t: &mut Table) -> Result<f64> {
     );
     // Same vehicle, same schedule: the two must agree, else the floor is not the same model.
     let (w, cols) = (MONOLITHIC_COLUMNS.len() + 1, &b_rec.columns);
-    let j = cols.iter().position(|(n, _)| n == "seat.operator.a").ok_or_else(|| Error::Other("transit12.toml records seat.operator.a".into()))?;
+    let j = cols
+        .iter()
+        .position(|(n, _)| n == "seat.operator.a")
+        .ok_or_else(|| Error::Other("transit12.toml records seat.operator.a".into()))?;
     let a_master = rms(b_rec.column(&cols[j].0).unwrap_or_default().into_iter());
     let a_mono = rms(column(&m_rec, w, 4));
-    t.row("cross-check: operator rms, master vs monolithic", format!("{:.3e}", (a_master - a_mono).abs() / a_master), format!("relative difference ({a_master:.5} vs {a_mono:.5} m/s2)"));
+    // The minimal loop must compute the same vehicle as the master (else its time is not the
+    // time inside the same FMUs): same Jacobi schedule, so the same numbers.
+    let (_, f_rec) = time_master(&three)?;
+    let jf = f_rec
+        .columns
+        .iter()
+        .position(|(n, _)| n == "seat.operator.a")
+        .ok_or_else(|| Error::Other("transit12-fmu.toml records seat.operator.a".into()))?;
+    let a_three = rms(f_rec.column(&f_rec.columns[jf].0).unwrap_or_default().into_iter());
+    let a_direct = rms(column(&d_rec, f_rec.columns.len() + 1, jf + 1));
+    t.row(
+        "cross-check: operator rms, master vs minimal loop (Terrain.fmu)",
+        format!("{:.3e}", (a_three - a_direct).abs() / a_three),
+        format!("relative difference ({a_three:.5} vs {a_direct:.5} m/s2)"),
+    );
+    t.row(
+        "cross-check: operator rms, master vs monolithic",
+        format!("{:.3e}", (a_master - a_mono).abs() / a_master),
+        format!("relative difference ({a_master:.5} vs {a_mono:.5} m/s2)"),
+    );
     Ok(f_s)
 }
 
@@ -713,11 +863,22 @@ fn boundary(t: &mut Table) -> Result<()> {
     let step = ns_per_call(n, 5, || s.do_step(1e-3));
     let set = ns_per_call(n, 5, || s.set_real(&vr, &[1.0]));
     let get = ns_per_call(n, 5, || s.get_real(&vr, &mut out));
-    t.row("FMI boundary, fmi2-slave, trivial model: fmi2DoStep / fmi2SetReal(1) / fmi2GetReal(1)", format!("{step:.1} / {set:.1} / {get:.1} ns"), "in-process calls of the exported C bodies".into());
+    t.row(
+        "FMI boundary, fmi2-slave, trivial model: fmi2DoStep / fmi2SetReal(1) / fmi2GetReal(1)",
+        format!("{step:.1} / {set:.1} / {get:.1} ns"),
+        "in-process calls of the exported C bodies".into(),
+    );
     // Through the harness's import: dlopen'ed Seat.fmu, one value per call (accessor-only calls).
     let fmu = Fmu::load(&repo_root().join("target/fmu/Seat.fmu"))?;
     let mut inst = fmu.instantiate("seat", false)?;
-    let vr_of = |name: &str| fmu.description.variables.iter().find(|v| v.name == name).map(|v| v.value_reference).ok_or_else(|| Error::Other(format!("Seat.fmu has no {name}")));
+    let vr_of = |name: &str| {
+        fmu.description
+            .variables
+            .iter()
+            .find(|v| v.name == name)
+            .map(|v| v.value_reference)
+            .ok_or_else(|| Error::Other(format!("Seat.fmu has no {name}")))
+    };
     let (vin, vout) = ([vr_of("floor.z")?], [vr_of("seat.force")?]);
     inst.setup_experiment(None, 0.0, None)?;
     inst.enter_initialization_mode()?;
@@ -731,19 +892,29 @@ fn boundary(t: &mut Table) -> Result<()> {
         time += 1e-3;
         ok(r.map(|_| ()))
     });
-    t.row("harness import (dlopen, status checks), Seat.fmu: fmi2SetReal(1) / fmi2GetReal(1) / fmi2DoStep (suspension-free seat)", format!("{set:.1} / {get:.1} / {step:.1} ns"), "DoStep includes the seat model".into());
+    t.row(
+        "harness import (dlopen, status checks), Seat.fmu: fmi2SetReal(1) / fmi2GetReal(1) / fmi2DoStep (suspension-free seat)",
+        format!("{set:.1} / {get:.1} / {step:.1} ns"),
+        "DoStep includes the seat model".into(),
+    );
     Ok(())
 }
 
 fn third_party(opts: &Options, harness_fmu_s: Option<f64>, t: &mut Table) -> Result<()> {
     let stop = opts.transit_stop;
     let sys = bench_system("transit12.toml", Some(stop))?;
-    let harness_s = match harness_fmu_s {
-        Some(s) => s,
-        None => time_master(&bench_system("transit12-fmu.toml", Some(stop))?)?.0.run_s,
-    };
+    // The harness on the same three-FMU system, measured here, best of 5, and again after the
+    // third-party runs (the better of the two is used): on a shared machine a single sample
+    // of 0.2 s can be twice too slow.
+    let three = bench_system("transit12-fmu.toml", Some(stop))?;
+    let measure = || best_of(5, || time_master(&three).map(|(tm, _)| (tm.run_s, ()))).map(|(s, _)| s);
+    let mut harness_s = harness_fmu_s.unwrap_or(f64::INFINITY).min(measure()?);
     if !opts.python.exists() {
-        t.row("third-party masters", "not run".into(), format!("{} missing: bash scripts/setup.sh", opts.python.display()));
+        t.row(
+            "third-party masters",
+            "not run".into(),
+            format!("{} missing: bash scripts/setup.sh", opts.python.display()),
+        );
         return Ok(());
     }
     let dir = tempfile::tempdir().map_err(|e| Error::Other(e.to_string()))?;
@@ -759,7 +930,15 @@ fn third_party(opts: &Options, harness_fmu_s: Option<f64>, t: &mut Table) -> Res
         } else {
             std::process::Command::new(&opts.python)
         };
-        let out = cmd.arg(&script).arg(tool).arg(&ssp).arg(format!("{:?}", sys.experiment.step)).arg(format!("{stop:?}")).args(&names).output().map_err(|e| Error::Other(format!("{tool}: {e}")))?;
+        let out = cmd
+            .arg(&script)
+            .arg(tool)
+            .arg(&ssp)
+            .arg(format!("{:?}", sys.experiment.step))
+            .arg(format!("{stop:?}"))
+            .args(&names)
+            .output()
+            .map_err(|e| Error::Other(format!("{tool}: {e}")))?;
         let text = String::from_utf8_lossy(&out.stdout);
         if !out.status.success() {
             return Err(Error::Other(format!("{tool} failed: {}{}", text, String::from_utf8_lossy(&out.stderr))));
@@ -768,23 +947,35 @@ fn third_party(opts: &Options, harness_fmu_s: Option<f64>, t: &mut Table) -> Res
         let sim = field("simulate_s").ok_or_else(|| Error::Other(format!("{tool}: unreadable output {text}")))?;
         let load = field("load_s").unwrap_or(0.0);
         t.row(
-            &format!("{tool}{} on the exported SSP, same step, stop, recording", if pin { ", pinned to one core" } else { "" }),
+            &format!(
+                "{tool}{} on the exported SSP, same step, stop, recording",
+                if pin { ", pinned to one core" } else { "" }
+            ),
             format!("{:.2} us/step", sim / sys.steps() as f64 * 1e6),
-            format!("stepping {} (load {}); **harness {:.0}x faster**", secs(sim), secs(load), sim / harness_s),
+            format!("stepping {} (load {})", secs(sim), secs(load)),
         );
         Ok(sim)
     };
-    one("libcosim", false)?;
-    one("libcosim", true)?;
-    one("fmpy", false)?;
-    t.row("goals", "libcosim >= 10x, FMPy >= 30x".into(), format!("harness (Terrain + Ride + Seat FMUs) {}", secs(harness_s)));
+    let lc = one("libcosim", false)?;
+    let lc1 = one("libcosim", true)?;
+    let fm = one("fmpy", false)?;
+    harness_s = harness_s.min(measure()?);
+    t.row(
+        "**ratios** (third-party stepping / harness run, Terrain + Ride + Seat FMUs)",
+        format!("libcosim {:.0}x (pinned {:.0}x), FMPy {:.0}x", lc / harness_s, lc1 / harness_s, fm / harness_s),
+        format!("goals libcosim >= 10x, FMPy >= 30x; harness {} for {} steps", secs(harness_s), sys.steps()),
+    );
     Ok(())
 }
 
 /// One sweep job: the transit vehicle (12-DOF, suspension seat) for 120 s on its own seed, loaded
 /// (unpacked, dlopen'ed, instantiated) per job as a sweep does.
 fn sweep_job(seed: usize) -> Result<f64> {
-    let sys = load_system(&benches_dir().join("systems/transit12.toml"), Some(SWEEP_STOP), &[format!("terrain.seed={}", seed + 1)])?;
+    let sys = load_system(
+        &benches_dir().join("systems/transit12.toml"),
+        Some(SWEEP_STOP),
+        &[format!("terrain.seed={}", seed + 1)],
+    )?;
     let mut m = Master::new(&sys)?;
     let mut red = Reduce::new(m.recorded_columns().len(), 5.0);
     m.run_into(&RunOptions { progress: false }, &mut red)?;
@@ -797,7 +988,10 @@ fn sweep(t: &mut Table) -> Result<()> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = 4 * cores;
     let time_on = |threads: usize| -> Result<(f64, Vec<f64>)> {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Other(e.to_string()))?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| Error::Other(e.to_string()))?;
         let t0 = Instant::now();
         let r: Result<Vec<f64>> = pool.install(|| {
             use rayon::prelude::*;
@@ -815,7 +1009,10 @@ fn sweep(t: &mut Table) -> Result<()> {
     // scale either, the cores are busy with other work, not serialised by the harness.
     let mono = |threads: usize| -> Result<f64> {
         let sys = load_system(&benches_dir().join("systems/transit12.toml"), Some(SWEEP_STOP), &[])?;
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Other(e.to_string()))?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| Error::Other(e.to_string()))?;
         let t0 = Instant::now();
         let r: Result<Vec<usize>> = pool.install(|| {
             use rayon::prelude::*;
@@ -828,7 +1025,11 @@ fn sweep(t: &mut Table) -> Result<()> {
     t.row(
         &format!("control: {jobs} monolithic runs (no FMI, no files), 1 vs {cores} cores"),
         format!("{} vs {}", secs(c1), secs(cn)),
-        format!("speed-up {:.2}x, efficiency {:.0}%: what this machine gives right now", c1 / cn, 100.0 * c1 / (cn * cores as f64)),
+        format!(
+            "speed-up {:.2}x, efficiency {:.0}%: what this machine gives right now",
+            c1 / cn,
+            100.0 * c1 / (cn * cores as f64)
+        ),
     );
     t.row(
         &format!("sweep: {jobs} transit runs ({SWEEP_STOP} s each, own seeds, load included), 1 vs {cores} cores"),
@@ -862,9 +1063,16 @@ fn memory_child(hours: f64, mode: &str) -> Result<String> {
             let _ = std::fs::remove_file(&path);
             r?;
         }
-        other => return Err(Error::Other(format!("memory mode {other}: reduce or stream"))),
+        other => {
+            return Err(Error::Other(format!("memory mode {other}: reduce or stream")));
+        }
     }
-    let line = format!("VmHWM {} steps {} seconds {:.3}", peak_rss_kb().unwrap_or(0), sys.steps(), t0.elapsed().as_secs_f64());
+    let line = format!(
+        "VmHWM {} steps {} seconds {:.3}",
+        peak_rss_kb().unwrap_or(0),
+        sys.steps(),
+        t0.elapsed().as_secs_f64()
+    );
     println!("{line}");
     Ok(line)
 }
@@ -892,14 +1100,135 @@ fn memory(opts: &Options, t: &mut Table) -> Result<()> {
     t.row(
         &format!("memory, transit vehicle, recording reduced on the fly: peak RSS at {short} h vs {long} h simulated (1 ms)"),
         format!("{a} kB vs {b} kB"),
-        format!("{:+.1}% for 16x the duration; {} and {}", 100.0 * (b as f64 / a as f64 - 1.0), secs(sa), secs(sb)),
+        format!(
+            "{:+.1}% for 16x the duration; {} and {}",
+            100.0 * (b as f64 / a as f64 - 1.0),
+            secs(sa),
+            secs(sb)
+        ),
     );
     let (c, sc) = child(short / 8.0, "stream")?;
     let (d, sd) = child(short, "stream")?;
     t.row(
         &format!("memory, recording streamed to CSV: peak RSS at {} h vs {short} h", short / 8.0),
         format!("{c} kB vs {d} kB"),
-        format!("{:+.1}% for 8x the duration; {} and {}", 100.0 * (d as f64 / c as f64 - 1.0), secs(sc), secs(sd)),
+        format!(
+            "{:+.1}% for 8x the duration; {} and {}",
+            100.0 * (d as f64 / c as f64 - 1.0),
+            secs(sc),
+            secs(sd)
+        ),
     );
     Ok(())
+}
+
+/// One run of the seed study: the transit vehicle on the test track realised with one seed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedResult {
+    pub seed: i64,
+    /// Unweighted rms over t >= 5 s (m/s2).
+    pub operator_rms: f64,
+    pub cab_rms: f64,
+}
+
+/// The seed study's job list: seeds 1..=n, each `stop` seconds (the fingerprint covers both, so
+/// shards of different studies cannot be merged).
+fn seed_jobs(n: usize, stop: f64) -> (Vec<i64>, String) {
+    let seeds: Vec<i64> = (1..=n as i64).collect();
+    let lines: Vec<String> = seeds.iter().map(|s| format!("transit12.toml terrain.seed={s} stop={stop:?}")).collect();
+    let fp = crate::shard::fingerprint(lines.iter().map(|l| l.as_str()));
+    (seeds, fp)
+}
+
+pub fn seed_job(seed: i64, stop: f64) -> Result<SeedResult> {
+    let sys = load_system(&benches_dir().join("systems/transit12.toml"), Some(stop), &[format!("terrain.seed={seed}")])?;
+    let mut m = Master::new(&sys)?;
+    let cols = m.recorded_columns();
+    let col = |name: &str| {
+        cols.iter()
+            .position(|(n, _)| n == name)
+            .ok_or_else(|| Error::Other(format!("transit12.toml records {name}")))
+    };
+    let (jo, jc) = (col("seat.operator.a")?, col("ride.cab.z.a")?);
+    let mut red = Reduce::new(cols.len(), 5.0);
+    m.run_into(&RunOptions { progress: false }, &mut red)?;
+    Ok(SeedResult {
+        seed,
+        operator_rms: red.rms(jo),
+        cab_rms: red.rms(jc),
+    })
+}
+
+/// The report of the seed study, from the results in job order (the same text whether they
+/// come from one run or from merged shards).
+pub fn seed_report(results: &[SeedResult]) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::from("| seed | operator rms (m/s2) | cab rms (m/s2) |\n| --- | --- | --- |\n");
+    for r in results {
+        let _ = writeln!(s, "| {} | {:.6} | {:.6} |", r.seed, r.operator_rms, r.cab_rms);
+    }
+    let n = results.len().max(1) as f64;
+    let mean = results.iter().map(|r| r.operator_rms).sum::<f64>() / n;
+    let sd = (results.iter().map(|r| (r.operator_rms - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
+    let _ = writeln!(
+        s,
+        "\n{} seeds: operator rms mean {mean:.6} m/s2, standard deviation {sd:.6} m/s2 (seed to seed)",
+        results.len()
+    );
+    s
+}
+
+/// The seed study: all seeds on all cores, or one shard written to a file for a later merge.
+fn seeds(opts: &Options) -> Result<String> {
+    let (seeds, fp) = seed_jobs(opts.seeds, opts.seed_stop);
+    match opts.shard {
+        Some(shard) => {
+            let out = opts
+                .shard_out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(format!("seeds-shard-{}-of-{}.toml", shard.k, shard.n)));
+            let file = crate::shard::run_shard("transit seed study", shard, seeds.len(), fp, |i| seed_job(seeds[i], opts.seed_stop))?;
+            file.write(&out).map_err(Error::Other)?;
+            let line = format!("shard {shard}: {} of {} runs, results in {}", file.results.len(), seeds.len(), out.display());
+            println!("{line}");
+            Ok(line)
+        }
+        None => {
+            use rayon::prelude::*;
+            let results: Vec<SeedResult> = seeds.par_iter().map(|&s| seed_job(s, opts.seed_stop)).collect::<Result<_>>()?;
+            let report = seed_report(&results);
+            print!("{report}");
+            Ok(report)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Shards of the seed study, written and merged, give the unsharded report exactly.
+    #[test]
+    fn sharded_seed_study_merges_into_the_same_report() {
+        // Past the 5 s the statistics leave out.
+        let (n, stop) = (3, 6.0);
+        let (seeds, fp) = seed_jobs(n, stop);
+        let whole: Vec<SeedResult> = seeds
+            .iter()
+            .map(|&s| seed_job(s, stop).unwrap_or_else(|e| panic!("{e} (the FMUs: cargo xtask fmu)")))
+            .collect();
+        let dir = tempfile::tempdir().unwrap();
+        let mut files = Vec::new();
+        for k in [2, 1] {
+            let shard = crate::shard::Shard::new(k, 2).unwrap();
+            let f = crate::shard::run_shard("transit seed study", shard, n, fp.clone(), |i| seed_job(seeds[i], stop)).unwrap();
+            let path = dir.path().join(format!("{k}.toml"));
+            f.write(&path).unwrap();
+            files.push(crate::shard::ShardFile::<SeedResult>::read(&path).unwrap());
+        }
+        let merged = crate::shard::merge(files).unwrap();
+        assert_eq!(seed_report(&merged), seed_report(&whole));
+        // Different seeds give different realisations (else the study would prove nothing).
+        assert_ne!(whole[0].operator_rms, whole[1].operator_rms);
+    }
 }

@@ -140,6 +140,21 @@ enum Command {
         /// Internal: reduce or stream
         #[arg(long, hide = true, default_value = "reduce")]
         memory_mode: String,
+        /// Seed study (`--only seeds`): number of seeds of the test track (1..=N)
+        #[arg(long, default_value_t = 32)]
+        seeds: usize,
+        /// Seed study: simulated seconds per run
+        #[arg(long, default_value_t = 120.0)]
+        seed_stop: f64,
+        /// Seed study: run only shard k of N (e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT)
+        #[arg(long, value_name = "K/N")]
+        shard: Option<harness::shard::Shard>,
+        /// Seed study: the shard's result file (default seeds-shard-K-of-N.toml)
+        #[arg(long, value_name = "FILE")]
+        shard_out: Option<PathBuf>,
+        /// Merge shard result files into the seed study's report (runs nothing)
+        #[arg(long, value_name = "FILE", num_args = 1..)]
+        merge: Vec<PathBuf>,
     },
 }
 
@@ -231,8 +246,8 @@ fn run(cli: Cli) -> harness::Result<()> {
                 );
             }
         }
-        Command::Bench { only, transit_stop, memory_hours, python, memory_child, memory_mode } => {
-            let mut opts = harness::bench::Options { only, transit_stop, memory_hours, ..Default::default() };
+        Command::Bench { only, transit_stop, memory_hours, python, memory_child, memory_mode, seeds, seed_stop, shard, shard_out, merge } => {
+            let mut opts = harness::bench::Options { only, transit_stop, memory_hours, seeds, seed_stop, shard, shard_out, merge, ..Default::default() };
             if let Some(p) = python {
                 opts.python = p;
             }

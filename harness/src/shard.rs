@@ -98,7 +98,13 @@ pub fn run_shard<T, E>(study: &str, shard: Shard, total: usize, fingerprint: Str
     for i in shard.jobs(total) {
         results.push(Entry { job: i, result: job(i)? });
     }
-    Ok(ShardFile { study: study.to_string(), shard, total, fingerprint, results })
+    Ok(ShardFile {
+        study: study.to_string(),
+        shard,
+        total,
+        fingerprint,
+        results,
+    })
 }
 
 impl<T: Serialize + DeserializeOwned> ShardFile<T> {
@@ -128,7 +134,10 @@ pub fn merge<T>(files: Vec<ShardFile<T>>) -> Result<Vec<T>, String> {
             ));
         }
         if f.shard.n != n {
-            return Err(format!("shard {} and shard {} split the job list differently (N = {} vs {n})", f.shard, first.shard, f.shard.n));
+            return Err(format!(
+                "shard {} and shard {} split the job list differently (N = {} vs {n})",
+                f.shard, first.shard, f.shard.n
+            ));
         }
     }
     let mut slots: Vec<Option<T>> = (0..total).map(|_| None).collect();
@@ -147,7 +156,12 @@ pub fn merge<T>(files: Vec<ShardFile<T>>) -> Result<Vec<T>, String> {
     if !missing.is_empty() {
         let shards: std::collections::BTreeSet<usize> = missing.iter().map(|i| i % n + 1).collect();
         let list: Vec<String> = shards.iter().map(|k| format!("{k}/{n}")).collect();
-        return Err(format!("{} of {total} jobs missing (first: job {}): shard(s) {} not merged or incomplete", missing.len(), missing[0], list.join(", ")));
+        return Err(format!(
+            "{} of {total} jobs missing (first: job {}): shard(s) {} not merged or incomplete",
+            missing.len(),
+            missing[0],
+            list.join(", ")
+        ));
     }
     Ok(slots.into_iter().map(|s| s.expect("checked above")).collect())
 }

@@ -82,7 +82,13 @@ fn check(system: &str, sets: &[&str], n: usize) {
     let (a, rows_a) = allocations(&path, n, sets);
     let (b, rows_b) = allocations(&path, 2 * n, sets);
     assert!(rows_b > rows_a, "{system}: the longer run recorded no more rows ({rows_a} vs {rows_b})");
-    assert_eq!(b, a, "{system} {sets:?}: {} heap allocations in {n} extra steps of the stepping loop ({a} for {n} steps, {b} for {})", b as i64 - a as i64, 2 * n);
+    assert_eq!(
+        b,
+        a,
+        "{system} {sets:?}: {} heap allocations in {n} extra steps of the stepping loop ({a} for {n} steps, {b} for {})",
+        b as i64 - a as i64,
+        2 * n
+    );
 }
 
 /// A sink that allocates per row: the difference method must see it.
