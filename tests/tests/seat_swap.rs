@@ -39,13 +39,15 @@ fn vehicle(seat_fmu: &Path, parameters: &str, p: &Ports) -> String {
     fmu_path("Ride"); // fails with how to build it
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("../harness/scenarios/transit.toml");
     let mut text = std::fs::read_to_string(&scenario).unwrap();
+    // The seat's parameter line (cushion-only, with the vehicle's identified cushion) is replaced whole.
+    let seat_line = text.lines().find(|l| l.starts_with("parameters = { configuration = 0")).map(str::to_string).expect("transit.toml has the seat's parameter line");
     let target = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/");
     let mut swap = |from: &str, to: &str| {
         assert!(text.contains(from), "transit.toml no longer contains {from:?}: update this test's seat swap");
         text = text.replace(from, to);
     };
     swap("fmu = \"../../target/fmu/Seat.fmu\"", &format!("fmu = \"{}\"", seat_fmu.display()));
-    swap("parameters = { configuration = 0 }", &format!("parameters = {parameters}"));
+    swap(&seat_line, &format!("parameters = {parameters}"));
     swap("to = \"seat.floor.z\"", &format!("to = \"seat.{}\"", p.z));
     swap("to = \"seat.floor.v\"", &format!("to = \"seat.{}\"", p.v));
     swap("\"seat.seat.force\"", &format!("\"seat.{}\"", p.force));
