@@ -700,7 +700,12 @@ pub fn run(opts: &Options) -> Result<String> {
         let sys = load_system(&repo_root().join("harness/scenarios/compaction.toml"), None, &[])?;
         let (tm, _) = time_master(&sys)?;
         t.row(
-            "compaction vehicle (7-DOF ride + seat + compaction FMU), 1e-4 s, 3 s, record every 10th",
+            &format!(
+                "compaction vehicle (7-DOF ride + seat + compaction FMU), {:e} s, {} s, record every {}",
+                sys.experiment.step,
+                sys.experiment.stop,
+                sys.output.every.unwrap_or(1)
+            ),
             format!("{:.2} us/step", tm.per_step_us()),
             format!("{} steps in {}, load {}", tm.steps, secs(tm.run_s), secs(tm.load_s)),
         );
