@@ -493,15 +493,13 @@ impl Master {
         Ok(())
     }
 
-    /// Steps instance i from t = start + k step by the communication step itself, the same
-    /// value at every call. Not t_next - t: that difference varies in the last bits from step
-    /// to step, and FMUs that cache their discretisation per step size (Ride.fmu's exact
-    /// discretisation, a matrix exponential, keyed on `step` by equality) then recompute it at
-    /// every step - measured 80-230 us instead of 1-2 us per step for the transit vehicle
-    /// (BENCHMARKS.md). The FMU's own time t + step differs from t_next by rounding only, which
-    /// FMI 2.0 slaves tolerate (fmi2-slave checks the next communication point to 1e-9).
-    fn step_instance(&mut self, i: usize, t: f64, _t_next: f64) -> Result<()> {
-        match self.instances[i].do_step(t, self.step)? {
+    /// Steps instance i from t to t_next; the step is their difference, so that every FMU's
+    /// own time lands exactly on the next communication point (as FMPy's simulate_fmu does;
+    /// tests/tests/fmpy_vs_harness.rs compares to 1e-9). Performance note: the difference
+    /// varies in the last bits from step to step, so an FMU that caches its discretisation by
+    /// exact step equality (Ride.fmu) recomputes it at every step (BENCHMARKS.md, "Regression").
+    fn step_instance(&mut self, i: usize, t: f64, t_next: f64) -> Result<()> {
+        match self.instances[i].do_step(t, t_next - t)? {
             StepOutcome::Completed => Ok(()),
             StepOutcome::Discarded => {
                 let log = self.instances[i].recent_log();
