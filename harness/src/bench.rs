@@ -220,8 +220,10 @@ impl DirectLoop {
             for i in 0..n {
                 self.set_inputs(i)?;
             }
+            // The step exactly as the master passes it (t_{k+1} - t_k, see Master::step_instance).
+            let h = (self.start + (k + 1) as f64 * self.step) - t;
             for i in 0..n {
-                self.instances[i].do_step(t, self.step)?;
+                self.instances[i].do_step(t, h)?;
             }
             for i in 0..n {
                 self.instances[i].get_real(&self.out_vrs[i], &mut self.out_buf[i])?;
