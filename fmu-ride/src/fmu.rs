@@ -430,7 +430,10 @@ impl Model for RideFmu {
         if self.x.len() != n2 || n2 == 0 {
             return Err(StepError::Error("do_step before initialisation".into()));
         }
-        if self.d.h != step {
+        // Masters that step between communication points n h pass steps that differ in the last
+        // bits (FMPy, the harness): reuse the discretisation for those (relative error ~1e-16),
+        // recompute only for a genuinely new step.
+        if !((self.d.h - step).abs() <= 1e-12 * step) {
             self.discretise(step);
         }
         // Hold polynomial of the terrain inputs: z(t) = z + v t + a t^2 / 2, z'(t) = v + a t.

@@ -495,9 +495,10 @@ impl Master {
 
     /// Steps instance i from t to t_next; the step is their difference, so that every FMU's
     /// own time lands exactly on the next communication point (as FMPy's simulate_fmu does;
-    /// tests/tests/fmpy_vs_harness.rs compares to 1e-9). Performance note: the difference
-    /// varies in the last bits from step to step, so an FMU that caches its discretisation by
-    /// exact step equality (Ride.fmu) recomputes it at every step (BENCHMARKS.md, "Regression").
+    /// tests/tests/fmpy_vs_harness.rs compares to 1e-9). The difference varies in the last bits
+    /// from step to step: an FMU that caches a discretisation by exact step equality would
+    /// recompute it every step (Ride.fmu did, BENCHMARKS.md "Regression"; it now compares the step
+    /// to 1e-12 relative).
     fn step_instance(&mut self, i: usize, t: f64, t_next: f64) -> Result<()> {
         match self.instances[i].do_step(t, t_next - t)? {
             StepOutcome::Completed => Ok(()),

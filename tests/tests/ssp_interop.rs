@@ -120,9 +120,12 @@ fn libcosim_and_fmpy_run_the_exported_vehicle_like_the_harness() {
     }
     fmpy.retain(|r| r[0] <= STOP + 0.5 * STEP);
 
-    // Both third-party masters are Jacobi-type: compare with the harness's Jacobi run point by
-    // point and in rms, with its default (the scenario's Gauss-Seidel) run in rms, within 1%.
-    for algorithm in [Algorithm::Jacobi, Algorithm::GaussSeidel] {
+    // Both third-party masters are Jacobi-type: compare with the harness's Jacobi run, point by
+    // point and in rms, within 1%. The harness's default Gauss-Seidel run differs from any
+    // Jacobi master by the coupling error of the 1 ms step itself (1.2% of the operator rms with
+    // the identified 6.3 Hz cushion; Gauss-Seidel is the converged one, within 0.33% of 2.5e-4 s
+    // by `harness study`), which says nothing about the third-party tools.
+    for algorithm in [Algorithm::Jacobi] {
         let (t, cols) = harness_run(&system, algorithm, &names);
         for (tool, rows, from) in [("libcosim", &libcosim, FROM), ("FMPy", &fmpy, FROM_FMPY)] {
             for (name, (ra, rb, drms, dpeak)) in names.iter().zip(compare(&t, &cols, rows, from)) {
