@@ -422,7 +422,7 @@ impl Model for RideFmu {
         self.build()
     }
 
-    fn do_step(&mut self, _time: f64, step: f64) -> Result<(), StepError> {
+    fn do_step(&mut self, time: f64, step: f64) -> Result<(), StepError> {
         if !(step.is_finite() && step > 0.0) {
             return Err(StepError::Error(format!("communication step {step} s must be finite and positive")));
         }
@@ -430,10 +430,12 @@ impl Model for RideFmu {
         if self.x.len() != n2 || n2 == 0 {
             return Err(StepError::Error("do_step before initialisation".into()));
         }
-        // Masters that step between communication points n h pass steps that differ in the last
-        // bits (FMPy, the harness): reuse the discretisation for those (relative error ~1e-16),
-        // recompute only for a genuinely new step.
-        if !((self.d.h - step).abs() <= 1e-12 * step) {
+        // Masters that step between communication points t_n = n h pass t_n+1 - t_n, which differs
+        // from h by the rounding of t_n (a few ulp of the time: 1e-11 relative at 60 s, 4e-9 at
+        // 8 h with h = 1 ms). Reuse the discretisation for such steps (their deviations telescope
+        // to the rounding of the final time), recompute only for a genuinely new step.
+        let rounding = 8.0 * f64::EPSILON * (time.abs() + step);
+        if !((self.d.h - step).abs() <= 1e-12 * step + rounding) {
             self.discretise(step);
         }
         // Hold polynomial of the terrain inputs: z(t) = z + v t + a t^2 / 2, z'(t) = v + a t.
