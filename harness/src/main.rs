@@ -66,9 +66,10 @@ enum Command {
         /// The .ssp file to write (default: <system file stem>.ssp in the current directory)
         #[arg(long, short)]
         output: Option<PathBuf>,
-        /// The terrain FMU that replaces the built-in terrain
-        #[arg(long, value_name = "FMU", default_value = "target/fmu/Terrain.fmu")]
-        terrain_fmu: PathBuf,
+        /// The terrain FMU that replaces the built-in terrain (default: the packaged
+        /// target/fmu/Terrain.fmu of this repository, wherever the command is run from)
+        #[arg(long, value_name = "FMU")]
+        terrain_fmu: Option<PathBuf>,
         /// Override an instance parameter or a signal key (as for `run`). Repeatable.
         #[arg(long = "set", value_name = "COMPONENT.KEY=VALUE")]
         sets: Vec<String>,
@@ -207,7 +208,9 @@ fn run(cli: Cli) -> harness::Result<()> {
         Command::ExportSsp { system, output, terrain_fmu, sets } => {
             let text = std::fs::read_to_string(&system).map_err(|e| harness::Error::Io { path: system.clone(), source: e })?;
             let sys = harness::system::System::parse_with(&text, &system, &sets)?;
-            let out = output.unwrap_or_else(|| PathBuf::from(format!("{}.ssp", system.file_stem().map_or("system".into(), |s| s.to_string_lossy().into_owned()))));
+            let out =
+                output.unwrap_or_else(|| PathBuf::from(format!("{}.ssp", system.file_stem().map_or("system".into(), |s| s.to_string_lossy().into_owned()))));
+            let terrain_fmu = terrain_fmu.unwrap_or_else(|| harness::reproduce::repo_root().join("target/fmu/Terrain.fmu"));
             harness::ssp::export(&sys, &terrain_fmu, &out)?;
             println!("{}", out.display());
         }
