@@ -54,19 +54,15 @@ def run_libcosim(ssp, step, stop, names):
 
 
 def run_fmpy(ssp, step, stop, names):
-    from fmpy.ssp.ssd import Parameter, ParameterSet, find_components, read_ssd
+    import os
+    from fmpy.ssp.ssd import read_ssd
     from fmpy.ssp.simulation import simulate_ssp
 
-    ssd = read_ssd(ssp)
-    parameters = ParameterSet(name="bindings")
-    for component in find_components(ssd.system):
-        for binding in component.parameterBindings:
-            for values in binding.parameterValues:
-                for p in values.parameters:
-                    q = Parameter(name=f"{component.name}.{p.name}")
-                    q.type, q.unit = p.type, p.unit
-                    q.value = (p.value in ("true", "1")) if p.type == "Boolean" else p.value
-                    parameters.parameters.append(q)
+    # The parameters exactly as the interop test passes them (one definition, in the test's script).
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests", "python"))
+    from run_fmpy_ssp import bound_parameters
+
+    parameters = bound_parameters(read_ssd(ssp))
     t0 = time.perf_counter()
     result = simulate_ssp(ssp, stop_time=stop, step_size=step, parameter_set=parameters)
     t1 = time.perf_counter()

@@ -20,16 +20,9 @@ from fmpy.ssp.ssd import Parameter, ParameterSet, find_components, read_ssd
 from fmpy.ssp.simulation import simulate_ssp
 
 
-def main():
-    ssp, step, stop, out_csv, names = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[4], sys.argv[5:]
-    ssd = read_ssd(ssp)  # validates against FMPy's copy of the SSP 1.0 schema
-
-    # read_ssd looks for ssd:LinearTransformation; the schema's element is ssc:LinearTransformation.
-    with zipfile.ZipFile(ssp) as z:
-        text = z.read("SystemStructure.ssd").decode()
-    if "LinearTransformation" in text:
-        sys.exit("FMPy's simulate_ssp ignores connection transformations: this package has one")
-
+def bound_parameters(ssd):
+    """The SSD's parameter bindings as the `parameter_set` simulate_ssp applies (names prefixed by
+    the component name)."""
     parameters = ParameterSet(name="bindings")
     for component in find_components(ssd.system):
         for binding in component.parameterBindings:
@@ -40,8 +33,20 @@ def main():
                     # simulate_ssp's set_value tests Booleans with `value != 0.0`.
                     q.value = (p.value in ("true", "1")) if p.type == "Boolean" else p.value
                     parameters.parameters.append(q)
+    return parameters
 
-    result = simulate_ssp(ssp, stop_time=stop, step_size=step, parameter_set=parameters)
+
+def main():
+    ssp, step, stop, out_csv, names = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[4], sys.argv[5:]
+    ssd = read_ssd(ssp)  # validates against FMPy's copy of the SSP 1.0 schema
+
+    # read_ssd looks for ssd:LinearTransformation; the schema's element is ssc:LinearTransformation.
+    with zipfile.ZipFile(ssp) as z:
+        text = z.read("SystemStructure.ssd").decode()
+    if "LinearTransformation" in text:
+        sys.exit("FMPy's simulate_ssp ignores connection transformations: this package has one")
+
+    result = simulate_ssp(ssp, stop_time=stop, step_size=step, parameter_set=bound_parameters(ssd))
     missing = [n for n in names if n not in result.dtype.names]
     if missing:
         sys.exit(f"FMPy result has no column {missing}: it records connectors only; columns: {result.dtype.names}")

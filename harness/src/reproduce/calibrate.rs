@@ -16,13 +16,8 @@ use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::sync::atomic::Ordering;
 
-/// A fitted unknown with its physical bounds and why.
-pub struct Unknown {
-    pub name: &'static str,
-    pub lo: f64,
-    pub hi: f64,
-    pub why: &'static str,
-}
+/// A fitted unknown with its physical bounds and why (the same record as the frequency fit's).
+pub use fmu_ride::identify::Unknown;
 
 pub const UNKNOWNS: [Unknown; 16] = [
     Unknown { name: "zeta_cab", lo: 0.02, hi: 0.30, why: "cab mount damping ratio (z and x): rubber 0.02-0.1, hydro/viscous mounts up to 0.3" },
