@@ -975,8 +975,9 @@ fn third_party(opts: &Options, harness_fmu_s: Option<f64>, t: &mut Table) -> Res
     Ok(())
 }
 
-/// One sweep job: the transit vehicle (12-DOF, suspension seat) for 120 s on its own seed, loaded
-/// (unpacked, dlopen'ed, instantiated) per job as a sweep does.
+/// One sweep job: the transit vehicle (12-DOF, suspension seat) for 120 s on its own seed,
+/// instantiated per job; the FMUs are unpacked and dlopen'ed once per process (the sweep holds a
+/// `fmu::keep_loaded` scope).
 fn sweep_job(seed: usize) -> Result<f64> {
     let sys = load_system(
         &benches_dir().join("systems/transit12.toml"),
@@ -1000,6 +1001,7 @@ fn sweep(t: &mut Table) -> Result<()> {
             .build()
             .map_err(|e| Error::Other(e.to_string()))?;
         let t0 = Instant::now();
+        let _loaded = crate::fmu::keep_loaded();
         let r: Result<Vec<f64>> = pool.install(|| {
             use rayon::prelude::*;
             (0..jobs).into_par_iter().map(sweep_job).collect()
@@ -1188,6 +1190,7 @@ pub fn seed_report(results: &[SeedResult]) -> String {
 /// The seed study: all seeds on all cores, or one shard written to a file for a later merge.
 fn seeds(opts: &Options) -> Result<String> {
     let (seeds, fp) = seed_jobs(opts.seeds, opts.seed_stop);
+    let _loaded = crate::fmu::keep_loaded();
     match opts.shard {
         Some(shard) => {
             let out = opts

@@ -24,6 +24,7 @@ pub fn run(system: &System, steps: &[f64]) -> Result<Vec<Row>> {
     steps.sort_by(|a, b| b.total_cmp(a));
     let from = system.output.statistics_from.unwrap_or(system.experiment.start);
     let mut rows = Vec::new();
+    let _loaded = crate::fmu::keep_loaded();
     for &h in &steps {
         let mut s = system.clone();
         s.experiment.step = h;

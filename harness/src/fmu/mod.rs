@@ -2,6 +2,7 @@
 //! instantiate. Nothing here knows which exporter wrote the FMU.
 
 pub mod archive;
+pub mod cache;
 pub mod description;
 pub mod instance;
 pub mod library;
@@ -9,6 +10,7 @@ pub mod logger;
 
 pub use description::{Causality, ModelDescription, ScalarVariable, VarType, Variability};
 pub use instance::{Instance, StepOutcome};
+pub use cache::{KeepLoaded, keep_loaded};
 pub use library::preload;
 
 use crate::error::{Error, Result};
@@ -16,9 +18,12 @@ use library::Fmi2Api;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// What instances share: the library and the unpacked files (resources).
+/// What instances share: the library, the unpacked files (resources) and what was read from them.
 pub(crate) struct Loaded {
     pub(crate) api: Fmi2Api,
+    description: ModelDescription,
+    binary_version: String,
+    types_platform: String,
     // After `api`: the library is closed before its files are deleted.
     dir: tempfile::TempDir,
 }
@@ -52,7 +57,38 @@ fn parse_unpacked(fmu: &Path, dir: &Path) -> Result<ModelDescription> {
 impl Fmu {
     /// Unpacks `path` into a private temporary directory, checks the model description and
     /// loads `binaries/linux64/<modelIdentifier>.so` with every required function resolved.
+    ///
+    /// Within a process an FMU already loaded from the same unchanged file is reused (one
+    /// unpacked directory and one library for all its instances, see [`cache`]), unless it
+    /// declares `canBeInstantiatedOnlyOncePerProcess`: then every load unpacks its own copy, so
+    /// the dynamic loader maps a separate image of the binary (a distinct file) with its own
+    /// static data, and [`Fmu::instantiate`] allows one live instance per load. (That isolates
+    /// the FMU's own binary, not libraries it links; the standard's strict reading is one
+    /// instance per process.)
     pub fn load(path: &Path) -> Result<Fmu> {
+        let key = cache::Key::of(path);
+        let loaded = match key.as_ref().and_then(cache::get) {
+            Some(l) => l,
+            None => {
+                let l = Arc::new(Self::load_uncached(path)?);
+                if let Some(k) = key {
+                    if !l.description.co_simulation.can_be_instantiated_only_once_per_process {
+                        cache::insert(k, &l);
+                    }
+                }
+                l
+            }
+        };
+        Ok(Fmu {
+            path: path.to_path_buf(),
+            description: loaded.description.clone(),
+            binary_version: loaded.binary_version.clone(),
+            types_platform: loaded.types_platform.clone(),
+            loaded,
+        })
+    }
+
+    fn load_uncached(path: &Path) -> Result<Loaded> {
         let dir = archive::unpack(path)?;
         let description = parse_unpacked(path, dir.path())?;
         let cs = &description.co_simulation;
@@ -73,7 +109,7 @@ impl Fmu {
         }
         // The resource location must exist for FMUs that open files relative to it.
         let _ = std::fs::create_dir_all(dir.path().join("resources"));
-        Ok(Fmu { path: path.to_path_buf(), description, binary_version, types_platform, loaded: Arc::new(Loaded { api, dir }) })
+        Ok(Loaded { api, description, binary_version, types_platform, dir })
     }
 
     /// The unpacked directory (alive as long as this FMU or one of its instances is).
@@ -89,6 +125,13 @@ impl Fmu {
     /// fmi2Instantiate as co-simulation, not visible; `verbose` also prints fmi2OK log messages
     /// and asks the FMU to log (loggingOn).
     pub fn instantiate(&self, name: &str, verbose: bool) -> Result<Instance> {
+        // Only-once FMUs are never in the cache, so another holder of `loaded` is an instance.
+        if self.description.co_simulation.can_be_instantiated_only_once_per_process && Arc::strong_count(&self.loaded) > 1 {
+            return Err(Error::Other(format!(
+                "{}: declares canBeInstantiatedOnlyOncePerProcess and this load of it already has an instance; load the FMU again for another instance (each load is a separate copy of its binary)",
+                self.path.display()
+            )));
+        }
         Instance::new(self.loaded.clone(), name, &self.description.guid, &self.resource_uri(), verbose)
     }
 }
