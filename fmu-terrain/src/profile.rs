@@ -82,8 +82,9 @@ pub struct RandomProfile {
     pub band: Band,
     pub seed: u64,
     dx: f64,
-    z: Vec<f64>,
-    slope: Vec<f64>,
+    /// Per grid point: z and the slope times dx (what the Hermite interpolant uses), side by
+    /// side so that a cell's four numbers are two adjacent entries.
+    table: Vec<[f64; 2]>,
 }
 
 impl RandomProfile {
@@ -91,23 +92,25 @@ impl RandomProfile {
         band.check()?;
         let n = band.grid_points();
         let dx = band.length / n as f64;
-        let mut spec_z = vec![Complex::new(0.0, 0.0); n];
-        let mut spec_s = vec![Complex::new(0.0, 0.0); n];
+        // z = Re sum A_k e^{i 2 pi k j / N} (A_k = a_k e^{i phi_k}) and dz/dx (B_k = A_k i 2 pi n_k)
+        // are real: with each coefficient split half at k, half conjugated at N - k, the inverse
+        // FFT of (A + i B) gives z + i dz/dx, both from one transform (k_max < N / 2).
+        let mut spec = vec![Complex::new(0.0, 0.0); n];
         for (k, phi) in Self::phases(seed, band.k_max()).into_iter().enumerate().map(|(i, p)| (i + 1, p)) {
             if k < band.k_min() {
                 continue;
             }
             let nk = k as f64 / band.length;
             let a = (2.0 * spectrum.density(nk) / band.length).sqrt();
-            // z = Re sum A_k e^{i 2 pi k j / N}, A_k = a_k e^{i phi_k}; dz/dx multiplies by i 2 pi n_k.
             let ak = Complex::from_polar(a, phi);
-            spec_z[k] = ak;
-            spec_s[k] = ak * Complex::new(0.0, 2.0 * PI * nk);
+            let bk = ak * Complex::new(0.0, 2.0 * PI * nk);
+            let i = Complex::new(0.0, 1.0);
+            spec[k] = 0.5 * (ak + i * bk);
+            spec[n - k] = 0.5 * (ak.conj() + i * bk.conj());
         }
-        let ifft = FftPlanner::<f64>::new().plan_fft_inverse(n);
-        ifft.process(&mut spec_z);
-        ifft.process(&mut spec_s);
-        Ok(RandomProfile { spectrum, band, seed, dx, z: spec_z.iter().map(|c| c.re).collect(), slope: spec_s.iter().map(|c| c.re).collect() })
+        FftPlanner::<f64>::new().plan_fft_inverse(n).process(&mut spec);
+        let table = spec.iter().map(|c| [c.re, c.im * dx]).collect();
+        Ok(RandomProfile { spectrum, band, seed, dx, table })
     }
 
     /// The phases phi_1..phi_kmax of the seed.
@@ -137,17 +140,17 @@ impl RandomProfile {
     }
 
     /// The exact values on the grid x_j = j dx (one period).
-    pub fn grid(&self) -> &[f64] {
-        &self.z
+    pub fn grid(&self) -> Vec<f64> {
+        self.table.iter().map(|e| e[0]).collect()
     }
 
     /// The grid cell of x: values and scaled slopes at its ends and the local coordinate t in [0, 1).
     fn cell(&self, x: f64) -> (f64, f64, f64, f64, f64) {
-        let n = self.z.len();
+        let n = self.table.len();
         let u = x.rem_euclid(self.band.length) / self.dx;
         let j = (u.floor() as usize).min(n - 1);
-        let j1 = (j + 1) % n;
-        (self.z[j], self.z[j1], self.slope[j] * self.dx, self.slope[j1] * self.dx, u - j as f64)
+        let ([z0, m0], [z1, m1]) = (self.table[j], self.table[(j + 1) % n]);
+        (z0, z1, m0, m1, u - j as f64)
     }
 
     /// Curvature d2z/dx2 of the interpolant at x (1/m): piecewise linear, the derivative of
