@@ -51,12 +51,13 @@ pub struct Derived {
     /// Outputs y = Cy x + Dy u (NOUT x 2n, NOUT x NU).
     cy: Vec<f64>,
     dy: Vec<f64>,
-    /// Discrete step for `h`: Phi, G0, G1.
+    /// Discrete step for `h`: x_{k+1} = [Phi G0 G1 G2] [x; u; u1; u2], column-major, with only
+    /// the columns of inputs that can be non-zero (`STEP_INPUTS` of u1 and u2) and none that
+    /// is zero throughout (the longitudinal inputs of the 2- and 7-DOF models).
     h: f64,
-    phi: Vec<f64>,
-    g0: Vec<f64>,
-    g1: Vec<f64>,
-    g2: Vec<f64>,
+    step: Vec<f64>,
+    /// Which entries of [x; u; u1; u2] the columns of `step` multiply.
+    step_cols: Vec<usize>,
     /// Mass and stiffness (n x n) for the energy check.
     m: Vec<f64>,
     k: Vec<f64>,
@@ -137,10 +138,33 @@ macro_rules! out_fns {
     ($($i:literal)*) => { vec![ $( out_get::<$i> as fn(&RideFmu) -> f64, )* ] };
 }
 
-fn mat_vec(a: &[f64], rows: usize, cols: usize, x: &[f64], y: &mut [f64]) {
-    for i in 0..rows {
-        let r = &a[i * cols..(i + 1) * cols];
-        y[i] += r.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
+/// Entries of u1 (the terrain rates and their slopes) and u2 (the terrain accelerations) that the
+/// input hold can make non-zero.
+const U1_USED: usize = 8;
+const U2_USED: usize = 4;
+
+/// y = M v with M column-major, N rows: the columns are accumulated into N independent sums
+/// (kept in vector registers for the model sizes), where a row-by-row dot product is one serial
+/// chain of additions per row.
+fn mat_vec_cols<const N: usize>(m: &[f64], cols: &[usize], v: &[f64], y: &mut [f64]) {
+    let mut acc = [0.0; N];
+    let (chunks, _) = m.as_chunks::<N>();
+    for (col, &j) in chunks.iter().zip(cols) {
+        let vj = v[j];
+        for i in 0..N {
+            acc[i] += col[i] * vj;
+        }
+    }
+    y.copy_from_slice(&acc);
+}
+
+fn mat_vec_cols_any(m: &[f64], rows: usize, cols: &[usize], v: &[f64], y: &mut [f64]) {
+    y.fill(0.0);
+    for (col, &j) in m.chunks_exact(rows).zip(cols) {
+        let vj = v[j];
+        for (yi, a) in y.iter_mut().zip(col) {
+            *yi += a * vj;
+        }
     }
 }
 
@@ -296,10 +320,8 @@ impl RideFmu {
             cy: row_major(&cy),
             dy: row_major(&dy),
             h: f64::NAN,
-            phi: Vec::new(),
-            g0: Vec::new(),
-            g1: Vec::new(),
-            g2: Vec::new(),
+            step: Vec::new(),
+            step_cols: Vec::new(),
             m: row_major(&lm.m),
             k: row_major(&lm.k),
             drum_static: load("drum mounts z"),
@@ -313,7 +335,7 @@ impl RideFmu {
         rhs += &lm.bf * nalgebra::DVector::from_column_slice(&self.u[8..10]);
         let q = lm.k.clone().lu().solve(&rhs).ok_or("stiffness matrix is singular")?;
         self.x = q.iter().copied().chain(std::iter::repeat_n(0.0, n)).collect();
-        self.scratch = vec![0.0; 2 * n];
+        self.scratch = vec![0.0; 2 * n + NU + U1_USED + U2_USED];
         Ok(())
     }
 
@@ -337,10 +359,20 @@ impl RideFmu {
         // Augmented state {x, u(t), u1(t), u2}: x' = A x + B u, u' = u1, u1' = u2, u2' = 0, so
         // u(t) = u0 + u1 t + u2 t^2 / 2 and x(h) = Phi x0 + G0 u0 + G1 u1 + G2 u2 (blocks of the
         // exponential of the augmented matrix times h).
-        self.d.phi = row_major(&e.view((0, 0), (n2, n2)).into_owned());
-        self.d.g0 = row_major(&e.view((0, n2), (n2, NU)).into_owned());
-        self.d.g1 = row_major(&e.view((0, n2 + NU), (n2, NU)).into_owned());
-        self.d.g2 = row_major(&e.view((0, n2 + 2 * NU), (n2, NU)).into_owned());
+        // Columns of [x; u; u1; u2] in the order of the scratch vector in `do_step`.
+        let blocks = [(0, 0, n2), (n2, n2, NU), (n2 + NU, n2 + NU, U1_USED), (n2 + 2 * NU, n2 + NU + U1_USED, U2_USED)];
+        self.d.step.clear();
+        self.d.step_cols.clear();
+        for (at, v_at, len) in blocks {
+            for c in 0..len {
+                let col = e.view((0, at + c), (n2, 1));
+                if at >= n2 && col.iter().all(|&g| g == 0.0) {
+                    continue;
+                }
+                self.d.step.extend(col.iter());
+                self.d.step_cols.push(v_at + c);
+            }
+        }
         self.d.h = h;
     }
 }
@@ -351,6 +383,8 @@ impl Model for RideFmu {
     const DOCUMENTATION: &'static str = include_str!("../DOCUMENTATION.md");
     const DEFAULT_STEP: f64 = 1e-3;
     const DEFAULT_STOP: f64 = 10.0;
+    // 2: the discretisation is stored as one column-major step matrix.
+    const STATE_VERSION: u32 = 2;
 
     fn variables() -> Vec<Variable<Self>> {
         type V = Variable<RideFmu>;
@@ -456,16 +490,25 @@ impl Model for RideFmu {
             now.copy_from_slice(&self.uh[4..8]);
             self.prev_rates = Some((now, step));
         }
-        let y = &mut self.scratch;
-        y.iter_mut().for_each(|v| *v = 0.0);
-        mat_vec(&self.d.phi, n2, n2, &self.x, y);
-        mat_vec(&self.d.g0, n2, NU, &self.uh, y);
-        mat_vec(&self.d.g1, n2, NU, &u1, y);
-        mat_vec(&self.d.g2, n2, NU, &u2, y);
-        if y.iter().any(|v| !v.is_finite()) {
+        // v = [x; u; u1[..8]; u2[..4]] (the rest of u1, u2 is zero by construction).
+        let v = &mut self.scratch;
+        v[..n2].copy_from_slice(&self.x);
+        v[n2..n2 + NU].copy_from_slice(&self.uh);
+        v[n2 + NU..n2 + NU + U1_USED].copy_from_slice(&u1[..U1_USED]);
+        v[n2 + NU + U1_USED..].copy_from_slice(&u2[..U2_USED]);
+        let (d, x) = (&self.d, &mut self.x);
+        // The state sizes of the 2-, 7- and 12-DOF variants.
+        match n2 {
+            4 => mat_vec_cols::<4>(&d.step, &d.step_cols, v, x),
+            12 => mat_vec_cols::<12>(&d.step, &d.step_cols, v, x),
+            18 => mat_vec_cols::<18>(&d.step, &d.step_cols, v, x),
+            _ => mat_vec_cols_any(&d.step, n2, &d.step_cols, v, x),
+        }
+        if self.x.iter().any(|v| !v.is_finite()) {
+            let prev = &self.scratch[..n2];
+            self.x.copy_from_slice(prev);
             return Err(StepError::Error("state is not finite (check the inputs)".into()));
         }
-        self.x.copy_from_slice(y);
         // The held inputs have moved on along the hold polynomial: outputs at the end of the step
         // (accelerations, drum-mount force) see them there, as a master that does not set the
         // inputs again would expect.

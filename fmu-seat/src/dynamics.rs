@@ -30,6 +30,11 @@ pub enum Friction {
 /// step's start.
 pub trait BaseMotion {
     fn at(&self, tau: f64) -> [f64; 3];
+    /// `Some((z, v))` when the motion is z + v tau (no acceleration): the smooth motion of the
+    /// seat is then stepped exactly instead of integrated.
+    fn linear(&self) -> Option<(f64, f64)> {
+        None
+    }
 }
 
 /// The FMU's input hold: the floor moves with the velocity it was given (first-order hold, which
@@ -42,6 +47,9 @@ pub struct LinearHold {
 impl BaseMotion for LinearHold {
     fn at(&self, tau: f64) -> [f64; 3] {
         [self.z + self.v * tau, self.v, 0.0]
+    }
+    fn linear(&self) -> Option<(f64, f64)> {
+        Some((self.z, self.v))
     }
 }
 
@@ -63,6 +71,71 @@ pub struct Seat {
     pub rtol: f64,
     /// Step-size guess carried between calls.
     h_guess: f64,
+    /// The exact step of the smooth motion for the last step length (rebuilt when missing).
+    #[serde(skip)]
+    exact: ExactStep,
+}
+
+/// Between events, without friction and off the end stops, the seat under a base moving as
+/// z_c + v_c tau is linear and time-invariant in Y = [z_s, v_s, z_h, v_h, z_c, v_c] (z_c' = v_c,
+/// v_c' = 0): Y(h) = exp(A h) Y(0). The first four rows of exp(A h) are this step; a few
+/// products instead of the seven derivative evaluations of a Dormand-Prince step (and exact).
+#[derive(Debug, Clone)]
+struct ExactStep {
+    h: f64,
+    rows: [[f64; 6]; 4],
+}
+
+impl Default for ExactStep {
+    fn default() -> Self {
+        ExactStep { h: f64::NAN, rows: [[0.0; 6]; 4] }
+    }
+}
+
+/// A cache of what the parameters imply: seats that are equal may differ in what they computed.
+impl PartialEq for ExactStep {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// exp(m) by scaling and squaring of the Taylor series (|m| / 2^s <= 1/2, 20 terms: below the
+/// rounding of f64).
+fn expm6(m: &[[f64; 6]; 6]) -> [[f64; 6]; 6] {
+    let norm = m.iter().map(|r| r.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let mut s = 0;
+    while norm / f64::powi(2.0, s) > 0.5 {
+        s += 1;
+    }
+    let scale = f64::powi(2.0, -s);
+    let a = m.map(|r| r.map(|x| x * scale));
+    let mul = |x: &[[f64; 6]; 6], y: &[[f64; 6]; 6]| {
+        let mut z = [[0.0; 6]; 6];
+        for i in 0..6 {
+            for j in 0..6 {
+                z[i][j] = (0..6).map(|k| x[i][k] * y[k][j]).sum();
+            }
+        }
+        z
+    };
+    let mut e = [[0.0; 6]; 6];
+    let mut term = [[0.0; 6]; 6];
+    for i in 0..6 {
+        e[i][i] = 1.0;
+        term[i][i] = 1.0;
+    }
+    for k in 1..=20 {
+        term = mul(&term, &a).map(|r| r.map(|x| x / k as f64));
+        for i in 0..6 {
+            for j in 0..6 {
+                e[i][j] += term[i][j];
+            }
+        }
+    }
+    for _ in 0..s {
+        e = mul(&e, &e);
+    }
+    e
 }
 
 /// Step counters, for tests and diagnostics.
@@ -77,7 +150,38 @@ const MAX_SUBSTEPS: usize = 1_000_000;
 impl Seat {
     /// At static equilibrium on a floor at `z_c` moving at `v_c`.
     pub fn at_rest(p: Resolved, z_c: f64, v_c: f64) -> Self {
-        Seat { p, y: [z_c, v_c, z_c, v_c], friction: Friction::Slip(0), rtol: 1e-9, h_guess: 1e-3 }
+        Seat { p, y: [z_c, v_c, z_c, v_c], friction: Friction::Slip(0), rtol: 1e-9, h_guess: 1e-3, exact: ExactStep::default() }
+    }
+
+    /// Whether the motion is smooth and linear now: no friction (or cushion only) and, with a
+    /// suspension, inside the end stops.
+    fn smooth_linear(&self, y: &State, z_c: f64) -> bool {
+        self.cushion_only() || (self.p.f_s == 0.0 && (y[0] - z_c).abs() - self.p.delta_s <= 0.0)
+    }
+
+    /// The exact step for `h` (reused for steps that differ from the last by the rounding of a
+    /// master's communication time, `slack` absolute).
+    fn exact_rows(&mut self, h: f64, slack: f64) -> [[f64; 6]; 4] {
+        if !((self.exact.h - h).abs() <= 1e-12 * h + slack) {
+            let p = &self.p;
+            let mut a = [[0.0; 6]; 6];
+            // z_s' = v_s, z_h' = v_h, z_c' = v_c.
+            a[0][1] = 1.0;
+            a[2][3] = 1.0;
+            a[4][5] = 1.0;
+            // m_h v_h' = -(k_h (z_h - z_s) + c_h (v_h - v_s)).
+            a[3] = [p.k_h / p.m_h, p.c_h / p.m_h, -p.k_h / p.m_h, -p.c_h / p.m_h, 0.0, 0.0];
+            if self.cushion_only() {
+                // m_s moves with the floor: z_s' = v_c, v_s' = 0.
+                a[0] = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+            } else {
+                // m_s v_s' = F_h - k_s (z_s - z_c) - c_s (v_s - v_c).
+                a[1] = [(-p.k_h - p.k_s) / p.m_s, (-p.c_h - p.c_s) / p.m_s, p.k_h / p.m_s, p.c_h / p.m_s, p.k_s / p.m_s, p.c_s / p.m_s];
+            }
+            let e = expm6(&a.map(|r| r.map(|x| x * h)));
+            self.exact = ExactStep { h, rows: [e[0], e[1], e[2], e[3]] };
+        }
+        self.exact.rows
     }
 
     fn cushion_only(&self) -> bool {
@@ -219,6 +323,11 @@ impl Seat {
 
     /// Advances by `h` under the base motion; event-located, error-controlled.
     pub fn advance(&mut self, h: f64, base: &impl BaseMotion) -> Result<StepStats, String> {
+        self.advance_at(0.0, h, base)
+    }
+
+    /// [`Seat::advance`] from communication time `time` (for the step length's rounding slack).
+    pub fn advance_at(&mut self, time: f64, h: f64, base: &impl BaseMotion) -> Result<StepStats, String> {
         let mut stats = StepStats::default();
         let mut tau = 0.0;
         let start = base.at(0.0);
@@ -229,6 +338,20 @@ impl Seat {
             self.switch(start);
         } else if self.friction == Friction::Slip(0) && self.p.f_s > 0.0 {
             self.settle_friction(start);
+        }
+        if let Some((z, v)) = base.linear() {
+            if self.smooth_linear(&self.y, z) {
+                // Masters stepping t_n = n h pass t_n+1 - t_n, which differs from h by a few ulp of t.
+                let rows = self.exact_rows(h, 8.0 * f64::EPSILON * (time.abs() + h));
+                let y0 = [self.y[0], self.y[1], self.y[2], self.y[3], z, v];
+                let y1: State = rows.map(|r| r.iter().zip(&y0).map(|(a, b)| a * b).sum());
+                // Off the stops at the end too (else the DP path below locates the contact).
+                if y1.iter().all(|v| v.is_finite()) && self.smooth_linear(&y1, z + v * h) {
+                    self.y = y1;
+                    stats.steps = 1;
+                    tau = h;
+                }
+            }
         }
         while tau < h {
             stats.steps += 1;

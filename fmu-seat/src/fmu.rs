@@ -115,10 +115,10 @@ impl Model for SeatFmu {
         Ok(())
     }
 
-    fn do_step(&mut self, _time: f64, step: f64) -> Result<(), StepError> {
+    fn do_step(&mut self, time: f64, step: f64) -> Result<(), StepError> {
         self.floor_a = (self.floor_v - self.floor_v_prev) / step;
         self.floor_v_prev = self.floor_v;
-        self.seat.advance(step, &LinearHold { z: self.base_z, v: self.floor_v }).map_err(StepError::Discard)?;
+        self.seat.advance_at(time, step, &LinearHold { z: self.base_z, v: self.floor_v }).map_err(StepError::Discard)?;
         self.base_z += self.floor_v * step;
         Ok(())
     }

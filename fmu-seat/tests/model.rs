@@ -210,3 +210,36 @@ fn cushion_only_seat_force_is_the_cushion_force() {
     let f = seat.suspension_force(&seat.y, [0.0, 0.0, 0.0]);
     assert!((f - (p.k_h * 0.002 + p.c_h * 0.01)).abs() < 1e-9);
 }
+
+/// The exact step of the smooth motion (first-order hold, no friction, off the stops) equals the
+/// event-locating Dormand-Prince integration of the same motion (the same hold given as a
+/// closure, which takes the integrator's path) to its tolerance; with a stop contact in the run,
+/// the steps that touch the stop go through the integrator and the two still agree.
+#[test]
+fn exact_smooth_step_equals_the_integrator() {
+    for (configuration, delta_s) in [(0, 0.05), (2, 0.05), (2, 0.002)] {
+        let p = SeatParameters { configuration, f_ns: 1.5, zeta_s: 0.3, delta_s, ..SeatParameters::default() }.resolve().unwrap();
+        let (mut exact, mut integrated) = (Seat::at_rest(p, 0.0, 0.0), Seat::at_rest(p, 0.0, 0.0));
+        let h = 1e-3;
+        let (mut z, mut peak, mut worst) = (0.0, 0.0f64, 0.0f64);
+        let mut contact = false;
+        for k in 0..3000 {
+            // A floor moving with 1.5 and 7 Hz components, as the ride model's floor does.
+            let t = k as f64 * h;
+            let v = 0.05 * (2.0 * PI * 1.5 * t).cos() + 0.01 * (2.0 * PI * 7.0 * t).sin();
+            exact.advance(h, &LinearHold { z, v }).unwrap();
+            let hold = |tau: f64| [z + v * tau, v, 0.0];
+            integrated.advance(h, &hold).unwrap();
+            z += v * h;
+            contact |= (exact.y[0] - z).abs() > delta_s;
+            for (a, b) in exact.y.iter().zip(&integrated.y) {
+                worst = worst.max((a - b).abs());
+                peak = peak.max(b.abs());
+            }
+        }
+        assert!(peak > 1e-3, "the case must move the seat ({peak} m)");
+        assert_eq!(contact, delta_s < 0.01, "configuration {configuration}, delta_s {delta_s}: stop contact {contact}");
+        // Measured: 1e-13 (cushion), 2e-12 and 4e-12 m on peaks of 0.08-0.1 m.
+        assert!(worst < 1e-9 * peak, "configuration {configuration}, delta_s {delta_s}: largest difference {worst} vs peak {peak}");
+    }
+}
