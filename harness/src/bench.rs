@@ -1051,12 +1051,9 @@ fn sweep(t: &mut Table) -> Result<()> {
 /// Child: one long run of transit12.toml with the recording reduced (or streamed to a file that
 /// is deleted after); prints "VmHWM <kB> steps <n> seconds <s>".
 fn memory_child(hours: f64, mode: &str) -> Result<String> {
-    let mut sys = bench_system("transit12.toml", Some(hours * 3600.0))?;
-    // Gauss-Seidel (ride, then seat): with Jacobi this vehicle's guard stops the run at
-    // t = 684 s (ride.floor.v -> seat.floor.v growing; reported), Gauss-Seidel runs the 8 hours.
-    sys.experiment.algorithm = crate::system::Algorithm::GaussSeidel;
-    sys.experiment.order = Some(vec!["ride".into(), "seat".into()]);
-    sys.revalidate()?;
+    // The system as it is (Jacobi): the divergence guard no longer mistakes a force rising out
+    // of a near-zero stretch for divergence (it stopped this run at t = 664-684 s before).
+    let sys = bench_system("transit12.toml", Some(hours * 3600.0))?;
     let mut m = Master::new(&sys)?;
     let cols = m.recorded_columns();
     let t0 = Instant::now();

@@ -26,13 +26,21 @@ const GUARD_RATIO: f64 = 2.0;
 /// ...and this many growing windows in a row is divergence (amplitude x16 in 80 steps).
 const GUARD_COUNT: u32 = 8;
 /// ...provided the growth is not slowing down: the later half of those windows must grow at
-/// least this fraction (in log) of the earlier half (see `Growth::window`).
+/// least this fraction (in log) of the earlier half (see `Growth::window`)...
 const GUARD_STEADY: f64 = 0.9;
+/// ...and has taken the signal beyond its level so far: a mean square above this many times the
+/// mean over all earlier windows (rms x4). A smooth signal rising out of a near-double zero (a
+/// force lingering near 0 for 30 ms, then back to its usual swing) grows geometrically for a
+/// few windows too; only a divergence leaves the range the run has seen.
+const GUARD_LEVEL: f64 = 16.0;
 
 /// Detects sustained geometric growth from the mean squares of consecutive windows.
 #[derive(Debug, Clone, Default)]
 struct Growth {
     prev_ms: f64,
+    /// Sum and count of the mean squares of all windows so far.
+    total_ms: f64,
+    windows: f64,
     /// The last GUARD_COUNT window ratios (ring buffer, `next` is the oldest).
     ratios: [f64; GUARD_COUNT as usize],
     next: usize,
@@ -48,6 +56,9 @@ impl Growth {
     fn window(&mut self, ms: f64) -> Option<f64> {
         let ratio = if self.prev_ms > f64::MIN_POSITIVE { ms / self.prev_ms } else { 0.0 };
         self.prev_ms = ms;
+        let beyond = ms > GUARD_LEVEL * self.total_ms / self.windows.max(1.0);
+        self.total_ms += ms;
+        self.windows += 1.0;
         if !(ratio > GUARD_RATIO) {
             self.filled = 0;
             return None;
@@ -63,7 +74,7 @@ impl Growth {
         let log = |i: usize| self.ratios[(self.next + i) % n].ln();
         let early: f64 = (0..n / 2).map(log).sum();
         let late: f64 = (n / 2..n).map(log).sum();
-        (late >= GUARD_STEADY * early).then(|| (0.5 * (early + late)).exp())
+        (late >= GUARD_STEADY * early && beyond).then(|| (0.5 * (early + late)).exp())
     }
 }
 
@@ -661,5 +672,23 @@ mod tests {
         // Steady and decaying signals.
         assert_eq!(trips(|k| (0.05 * k as f64).sin(), 5000), None);
         assert_eq!(trips(|k| 0.99f64.powi(k as i32), 5000), None);
+    }
+
+    /// The Jacobi transit vehicle at t = 664 s: the seat force (rms ~20 N) lingers near zero for
+    /// 30 ms and swings back, its window mean squares rising geometrically for 8 windows. Within
+    /// the level the run has seen this is not divergence; growth that carries on beyond it is.
+    #[test]
+    fn growth_back_to_the_usual_level_does_not_trip() {
+        let mut g = Growth::default();
+        for _ in 0..5000 {
+            assert!(g.window(400.0).is_none());
+        }
+        let mut ms = 0.01;
+        for _ in 0..12 {
+            ms *= 3.0;
+            assert!(g.window(ms).is_none(), "tripped at ms {ms}, below the run's level");
+        }
+        // 0.01 x 3^13 = 15943 > 16 x the mean square so far: the growth has left the range.
+        assert!(g.window(ms * 3.0).is_some());
     }
 }
