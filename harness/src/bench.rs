@@ -16,7 +16,7 @@
 //! - `sweep`: a sweep of independent runs on 1 and on 2 (all) cores.
 //! - `memory`: peak RSS (VmHWM) of runs whose recording is reduced on the fly or streamed to
 //!   disk, at two durations (a child process per duration, so earlier sections do not count).
-//! - `reproduce`: `harness reproduce --quick` end to end (a child process).
+//! - `reproduce`: `harness reproduce` and `harness reproduce --quick` end to end (child processes).
 //! - `profile` (only on request): the three-FMU vehicle's loop alone, for `perf record`.
 
 use crate::error::{Error, Result};
@@ -722,17 +722,22 @@ pub fn run(opts: &Options) -> Result<String> {
         memory(opts, &mut t)?;
     }
     if on("reproduce") {
-        let out = std::env::temp_dir().join(format!("harness-bench-reproduce-{}", std::process::id()));
-        let t0 = Instant::now();
-        let status = std::process::Command::new(std::env::current_exe().map_err(|e| Error::Other(e.to_string()))?)
-            .args(["reproduce", "--quick", "--quiet", "--out"])
-            .arg(&out)
-            .stdout(std::process::Stdio::null())
-            .status()
-            .map_err(|e| Error::Other(format!("cannot start harness reproduce: {e}")))?;
-        let dt = t0.elapsed().as_secs_f64();
-        let _ = std::fs::remove_dir_all(&out);
-        t.row("`harness reproduce --quick` end to end", secs(dt), format!("exit {status}; all cores (rayon)"));
+        // Both the full reproduction (what scripts/reproduce.sh runs) and --quick, each in a
+        // child process (its own FMU loads, all cores through rayon), wall clock.
+        let exe = std::env::current_exe().map_err(|e| Error::Other(e.to_string()))?;
+        for quick in [false, true] {
+            let out = std::env::temp_dir().join(format!("harness-bench-reproduce-{}", std::process::id()));
+            let mut cmd = std::process::Command::new(&exe);
+            cmd.args(["reproduce", "--quiet", "--out"]).arg(&out);
+            if quick {
+                cmd.arg("--quick");
+            }
+            let t0 = Instant::now();
+            let status = cmd.stdout(std::process::Stdio::null()).status().map_err(|e| Error::Other(format!("cannot start harness reproduce: {e}")))?;
+            let dt = t0.elapsed().as_secs_f64();
+            let _ = std::fs::remove_dir_all(&out);
+            t.row(&format!("`harness reproduce{}` end to end", if quick { " --quick" } else { "" }), secs(dt), format!("{status}; all cores (rayon)"));
+        }
     }
     Ok(t.lines.join("\n") + "\n")
 }
