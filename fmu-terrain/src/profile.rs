@@ -82,9 +82,10 @@ pub struct RandomProfile {
     pub band: Band,
     pub seed: u64,
     dx: f64,
-    /// Per grid point: z and the slope times dx (what the Hermite interpolant uses), side by
-    /// side so that a cell's four numbers are two adjacent entries.
-    table: Vec<[f64; 2]>,
+    /// Per grid point: z (re) and the slope times dx (im, what the Hermite interpolant uses),
+    /// side by side so that a cell's four numbers are two adjacent entries. The transform's own
+    /// buffer: no second 16 MB table to allocate and fill.
+    table: Vec<Complex<f64>>,
 }
 
 impl RandomProfile {
@@ -109,8 +110,10 @@ impl RandomProfile {
             spec[n - k] = 0.5 * (ak.conj() + i * bk.conj());
         }
         FftPlanner::<f64>::new().plan_fft_inverse(n).process(&mut spec);
-        let table = spec.iter().map(|c| [c.re, c.im * dx]).collect();
-        Ok(RandomProfile { spectrum, band, seed, dx, table })
+        for c in &mut spec {
+            c.im *= dx;
+        }
+        Ok(RandomProfile { spectrum, band, seed, dx, table: spec })
     }
 
     /// The phases phi_1..phi_kmax of the seed.
@@ -141,7 +144,7 @@ impl RandomProfile {
 
     /// The exact values on the grid x_j = j dx (one period).
     pub fn grid(&self) -> Vec<f64> {
-        self.table.iter().map(|e| e[0]).collect()
+        self.table.iter().map(|e| e.re).collect()
     }
 
     /// The grid cell of x: values and scaled slopes at its ends and the local coordinate t in [0, 1).
@@ -149,8 +152,8 @@ impl RandomProfile {
         let n = self.table.len();
         let u = x.rem_euclid(self.band.length) / self.dx;
         let j = (u.floor() as usize).min(n - 1);
-        let ([z0, m0], [z1, m1]) = (self.table[j], self.table[(j + 1) % n]);
-        (z0, z1, m0, m1, u - j as f64)
+        let (a, b) = (self.table[j], self.table[(j + 1) % n]);
+        (a.re, b.re, a.im, b.im, u - j as f64)
     }
 
     /// Curvature d2z/dx2 of the interpolant at x (1/m): piecewise linear, the derivative of
