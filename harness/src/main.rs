@@ -116,6 +116,17 @@ enum Command {
         /// No progress bar
         #[arg(long, short)]
         quiet: bool,
+        /// Run only shard k of N of the section 5.3 sweeps (e.g.
+        /// $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT) and write its results; no report
+        #[arg(long, value_name = "K/N", conflicts_with_all = ["merge", "calibrate"])]
+        shard: Option<harness::shard::Shard>,
+        /// The shard's result file (default sweeps-shard-K-of-N.toml)
+        #[arg(long, value_name = "FILE", requires = "shard")]
+        shard_out: Option<PathBuf>,
+        /// Take the section 5.3 sweep results from these shard files (all N, run with the same
+        /// --quick) instead of computing them; the report is the unsharded run's
+        #[arg(long, value_name = "FILE", num_args = 1.., conflicts_with = "calibrate")]
+        merge: Vec<PathBuf>,
     },
     /// Benchmarks: the transit vehicle through the master vs a minimal FMI loop and vs the
     /// monolithic in-process model, the FMI boundary per call, the compaction vehicle, libcosim
@@ -257,9 +268,14 @@ fn run(cli: Cli) -> harness::Result<()> {
             opts.memory_child = memory_child.map(|h| (h, memory_mode));
             harness::bench::run(&opts)?;
         }
-        Command::Reproduce { out, quick, calibrate, quiet } => {
+        Command::Reproduce { out, quick, calibrate, quiet, shard, shard_out, merge } => {
             let out = out.unwrap_or_else(|| harness::reproduce::repo_root().join("results"));
-            let opts = harness::reproduce::Options { out, quick, progress: !quiet, linear_only: false, calibrate };
+            let opts = harness::reproduce::Options { out, quick, progress: !quiet, linear_only: false, calibrate, merge };
+            if let Some(shard) = shard {
+                let file = shard_out.unwrap_or_else(|| PathBuf::from(format!("sweeps-shard-{}-of-{}.toml", shard.k, shard.n)));
+                println!("{}", harness::reproduce::compaction::run_shard(&opts, shard, &file).map_err(harness::Error::Other)?);
+                return Ok(());
+            }
             let outcome = harness::reproduce::run(&opts).map_err(harness::Error::Other)?;
             print!("{}", outcome.summary);
         }

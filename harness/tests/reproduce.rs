@@ -31,7 +31,7 @@ fn table_4_2_modes_are_the_modal_library_s() {
 #[test]
 fn report_is_written_and_the_drum_suspension_statement_is_evaluated() {
     let out = reproduce::repo_root().join("target").join("tmp").join("reproduce-test");
-    let o = reproduce::run(&reproduce::Options { out: out.clone(), quick: true, progress: false, linear_only: true, calibrate: false }).unwrap();
+    let o = reproduce::run(&reproduce::Options { out: out.clone(), quick: true, progress: false, linear_only: true, calibrate: false, merge: vec![] }).unwrap();
     let text = std::fs::read_to_string(&o.report).unwrap();
     for id in ["4-2", "4-3", "4-4", "4-5", "5-1", "5-2", "5-3", "5-4", "5-5", "5-6", "5-8"] {
         assert!(text.contains(&format!("### Table {id}:")), "Table {id} missing from REPRODUCTION.md");

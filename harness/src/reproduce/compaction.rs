@@ -11,7 +11,9 @@ use fmu_compaction::Regime;
 use fmu_compaction::sim::SimOptions;
 use fmu_compaction::sweep::{self, Variant};
 use indicatif::{ProgressBar, ProgressStyle};
+use crate::shard::{Entry, Shard, ShardFile};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -113,6 +115,7 @@ fn harness_system(text: &str, path: &Path) -> Result<crate::system::System, Stri
 }
 
 /// A study of section 5.3 for Figures 5-2..5-6.
+#[derive(Debug)]
 struct Study {
     fig: &'static str,
     title: &'static str,
@@ -212,56 +215,25 @@ pub fn run(inp: &Inputs, repo: &Path, opts: &Options) -> Result<Compaction, Stri
         )?);
     }
 
-    // Section 5.3 sweeps.
-    let sens = th.table(&["compaction", "sensitivity"])?;
-    let txt = |k: &str| sens.get(k).and_then(|v| v.as_str()).unwrap_or("").to_string();
-    let groups = sweep::study_variants();
-    let group = |prefix: &str| groups.iter().find(|g| g.0.contains(prefix)).map(|g| g.1.clone()).unwrap_or_default();
-    let m_d_cfg = group("drum load").first().and_then(|v| v.1.m_d).unwrap_or(3280.0);
-    let mut sprung: Vec<f64> = numbers(&txt("sprung_mass")).into_iter().filter(|x| (1000.0..5000.0).contains(x)).collect();
-    sprung.sort_by(f64::total_cmp);
-    sprung.dedup();
-    let studies = [
-        Study { fig: "fig5-2", title: "drum static load (configurations A/B/C)", thesis: txt("drum_load"), variants: group("drum load") },
-        Study { fig: "fig5-3", title: "front-axle sprung mass (drum mass fixed)", thesis: txt("sprung_mass"), variants: sprung.iter().map(|s| (format!("sprung {s:.0} kg (m_1 {:.0} kg)", s + m_d_cfg), Variant { m_1: Some(s + m_d_cfg), m_d: Some(m_d_cfg), ..Variant::default() })).collect() },
-        Study { fig: "fig5-4", title: "drum unsprung mass", thesis: txt("unsprung_mass"), variants: group("unsprung") },
-        Study { fig: "fig5-5", title: "eccentric moment", thesis: txt("eccentric_moment"), variants: group("eccentric") },
-        Study { fig: "fig5-6", title: "vibrator frequency", thesis: txt("frequency"), variants: group("frequency") },
-    ];
-    let sim = SimOptions { duration: if opts.quick { 1.5 } else { 3.0 }, ..SimOptions::default() };
-    let grid: Vec<f64> = if opts.quick { (0..7).map(|i| 0.3 + 0.1 * i as f64).collect() } else { (0..13).map(|i| 0.3 + 0.05 * i as f64).collect() };
-    let tol = if opts.quick { 0.02 } else { 0.005 };
-    enum Task {
-        Bounds(usize, usize),
-        Point(usize, usize, f64),
-    }
-    let mut tasks = Vec::new();
-    for (si, s) in studies.iter().enumerate() {
-        for vi in 0..s.variants.len() {
-            tasks.push(Task::Bounds(si, vi));
-            for &e in &grid {
-                tasks.push(Task::Point(si, vi, e));
-            }
-        }
-    }
-    let pb = if opts.progress { ProgressBar::new(tasks.len() as u64) } else { ProgressBar::hidden() };
-    pb.set_style(ProgressStyle::with_template("section 5.3 sweeps [{bar:40}] {pos}/{len} {elapsed}").map_err(|e| e.to_string())?);
-    enum Res {
+    // Section 5.3 sweeps: computed here on all cores, or merged from shard files.
+    let plan = Sweeps::plan(inp, opts.quick)?;
+    let _loaded = crate::fmu::keep_loaded();
+    let values = if opts.merge.is_empty() { plan.compute_all(opts.progress)? } else { plan.merge(&opts.merge)? };
+    let (studies, sim, tol, grid) = (&plan.studies, plan.sim, plan.tol, &plan.grid);
+    enum Res<'a> {
         Bounds(usize, usize, sweep::Boundaries),
-        Point(usize, usize, f64, fmu_compaction::Summary),
+        Point(usize, usize, f64, &'a fmu_compaction::Summary),
     }
-    let results: Vec<Res> = tasks
-        .par_iter()
-        .map(|t| {
-            let r = match *t {
-                Task::Bounds(si, vi) => Res::Bounds(si, vi, sweep::boundaries(&studies[si].variants[vi].1, tol, sim)?),
-                Task::Point(si, vi, e) => Res::Point(si, vi, e, sweep::run(&studies[si].variants[vi].1, e, sim)?),
-            };
-            pb.inc(1);
-            Ok(r)
+    let results: Vec<Res> = plan
+        .tasks
+        .iter()
+        .zip(&values)
+        .map(|(t, v)| match (*t, v) {
+            (Task::Bounds(si, vi), SweepResult::Bounds { uplift, double_jump }) => Ok(Res::Bounds(si, vi, sweep::Boundaries { uplift: *uplift, double_jump: *double_jump })),
+            (Task::Point(si, vi, e), SweepResult::Point(sm)) => Ok(Res::Point(si, vi, e, sm)),
+            _ => Err("section 5.3 sweeps: a result does not match its job (corrupt shard file?)".to_string()),
         })
-        .collect::<Result<_, String>>()?;
-    pb.finish_and_clear();
+        .collect::<Result<_, _>>()?;
 
     let _ = writeln!(md, "\n## Section 5.3 sweeps: regime regions\n\nfmu_compaction::sweep on all cores ({} simulations of {} s each, plus the boundary searches to {tol} in eps). Regions in eps: continuous contact below the uplift onset, partial uplift up to the double-jump onset, double jump above. Plastic deformation: the section 5.3 measure (deflection at the end of unloading less F_sTot/k_se), in Figures 5-2..5-6.\n", grid.len() * studies.iter().map(|s| s.variants.len()).sum::<usize>(), sim.duration);
     let f3 = |x: Option<f64>| x.map_or("none below 0.95".to_string(), |v| format!("{v:.3}"));
@@ -276,7 +248,7 @@ pub fn run(inp: &Inputs, repo: &Path, opts: &Options) -> Result<Compaction, Stri
         let mut series = Vec::new();
         for (vi, (label, _)) in s.variants.iter().enumerate() {
             let b = onsets.iter().find(|o| o.0 == si && o.1 == vi).map(|o| o.2).ok_or("missing boundary result")?;
-            let mut pts: Vec<(f64, &fmu_compaction::Summary)> = results.iter().filter_map(|r| if let Res::Point(a, c, e, sm) = r { (*a == si && *c == vi).then_some((*e, sm)) } else { None }).collect();
+            let mut pts: Vec<(f64, &fmu_compaction::Summary)> = results.iter().filter_map(|r| if let Res::Point(a, c, e, sm) = r { (*a == si && *c == vi).then_some((*e, *sm)) } else { None }).collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             let regimes: Vec<String> = pts.iter().map(|(e, sm)| format!("{e:.2}: {}", regime_of(sm.regime).split(' ').next().unwrap_or(""))).collect();
             let up = b.uplift.unwrap_or(0.95);
@@ -321,4 +293,197 @@ pub fn run(inp: &Inputs, repo: &Path, opts: &Options) -> Result<Compaction, Stri
         note: "onset = first eps at which double jump (or chaos) is found scanning upward".into(),
     });
     Ok(Compaction { statements, figures: figs, markdown: md })
+}
+
+/// One job of the section 5.3 sweeps: a variant's regime boundaries, or one grid point.
+#[derive(Debug, Clone, Copy)]
+enum Task {
+    Bounds(usize, usize),
+    Point(usize, usize, f64),
+}
+
+/// What a job of the section 5.3 sweeps gives (the content of shard files).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub enum SweepResult {
+    Bounds { uplift: Option<f64>, double_jump: Option<f64> },
+    Point(fmu_compaction::Summary),
+}
+
+/// The name shard files carry (merge refuses files of another study).
+pub const SWEEP_STUDY: &str = "section 5.3 compaction sweeps";
+
+/// The section 5.3 sweeps as a fixed job list (the same for every run with the same thesis
+/// file and `--quick`), so that shards of it can be run anywhere and merged.
+#[derive(Debug)]
+pub struct Sweeps {
+    studies: Vec<Study>,
+    tasks: Vec<Task>,
+    sim: SimOptions,
+    tol: f64,
+    grid: Vec<f64>,
+}
+
+impl Sweeps {
+    fn plan(inp: &Inputs, quick: bool) -> Result<Sweeps, String> {
+        let th = &inp.thesis;
+        let sens = th.table(&["compaction", "sensitivity"])?;
+        let txt = |k: &str| sens.get(k).and_then(|v| v.as_str()).unwrap_or("").to_string();
+        let groups = sweep::study_variants();
+        let group = |prefix: &str| groups.iter().find(|g| g.0.contains(prefix)).map(|g| g.1.clone()).unwrap_or_default();
+        let m_d_cfg = group("drum load").first().and_then(|v| v.1.m_d).unwrap_or(3280.0);
+        let mut sprung: Vec<f64> = numbers(&txt("sprung_mass")).into_iter().filter(|x| (1000.0..5000.0).contains(x)).collect();
+        sprung.sort_by(f64::total_cmp);
+        sprung.dedup();
+        let studies = vec![
+            Study { fig: "fig5-2", title: "drum static load (configurations A/B/C)", thesis: txt("drum_load"), variants: group("drum load") },
+            Study { fig: "fig5-3", title: "front-axle sprung mass (drum mass fixed)", thesis: txt("sprung_mass"), variants: sprung.iter().map(|s| (format!("sprung {s:.0} kg (m_1 {:.0} kg)", s + m_d_cfg), Variant { m_1: Some(s + m_d_cfg), m_d: Some(m_d_cfg), ..Variant::default() })).collect() },
+            Study { fig: "fig5-4", title: "drum unsprung mass", thesis: txt("unsprung_mass"), variants: group("unsprung") },
+            Study { fig: "fig5-5", title: "eccentric moment", thesis: txt("eccentric_moment"), variants: group("eccentric") },
+            Study { fig: "fig5-6", title: "vibrator frequency", thesis: txt("frequency"), variants: group("frequency") },
+        ];
+        let sim = SimOptions { duration: if quick { 1.5 } else { 3.0 }, ..SimOptions::default() };
+        let grid: Vec<f64> = if quick { (0..7).map(|i| 0.3 + 0.1 * i as f64).collect() } else { (0..13).map(|i| 0.3 + 0.05 * i as f64).collect() };
+        let tol = if quick { 0.02 } else { 0.005 };
+        let mut tasks = Vec::new();
+        for (si, s) in studies.iter().enumerate() {
+            for vi in 0..s.variants.len() {
+                tasks.push(Task::Bounds(si, vi));
+                for &e in &grid {
+                    tasks.push(Task::Point(si, vi, e));
+                }
+            }
+        }
+        Ok(Sweeps { studies, tasks, sim, tol, grid })
+    }
+
+    /// Every input of every job, one line each: shards of different job lists (another thesis
+    /// file, `--quick` or not, changed variants) cannot be merged.
+    fn fingerprint(&self) -> String {
+        let lines: Vec<String> = self
+            .tasks
+            .iter()
+            .map(|t| {
+                let (si, vi, what) = match *t {
+                    Task::Bounds(si, vi) => (si, vi, format!("boundaries to {:?}", self.tol)),
+                    Task::Point(si, vi, e) => (si, vi, format!("eps {e:?}")),
+                };
+                let (label, v) = &self.studies[si].variants[vi];
+                format!("{} {label} {v:?} {what} {:?}", self.studies[si].fig, self.sim)
+            })
+            .collect();
+        crate::shard::fingerprint(lines.iter().map(|l| l.as_str()))
+    }
+
+    fn job(&self, i: usize) -> Result<SweepResult, String> {
+        Ok(match self.tasks[i] {
+            Task::Bounds(si, vi) => {
+                let b = sweep::boundaries(&self.studies[si].variants[vi].1, self.tol, self.sim)?;
+                SweepResult::Bounds { uplift: b.uplift, double_jump: b.double_jump }
+            }
+            Task::Point(si, vi, e) => SweepResult::Point(sweep::run(&self.studies[si].variants[vi].1, e, self.sim)?),
+        })
+    }
+
+    /// The jobs `jobs` on all cores, in that order.
+    fn compute(&self, jobs: &[usize], progress: bool) -> Result<Vec<SweepResult>, String> {
+        let pb = if progress { ProgressBar::new(jobs.len() as u64) } else { ProgressBar::hidden() };
+        pb.set_style(ProgressStyle::with_template("section 5.3 sweeps [{bar:40}] {pos}/{len} {elapsed}").map_err(|e| e.to_string())?);
+        let r = jobs
+            .par_iter()
+            .map(|&i| {
+                let r = self.job(i);
+                pb.inc(1);
+                r
+            })
+            .collect();
+        pb.finish_and_clear();
+        r
+    }
+
+    fn compute_all(&self, progress: bool) -> Result<Vec<SweepResult>, String> {
+        self.compute(&(0..self.tasks.len()).collect::<Vec<_>>(), progress)
+    }
+
+    /// This shard's jobs (on all cores), as a shard file.
+    fn shard(&self, shard: Shard, progress: bool) -> Result<ShardFile<SweepResult>, String> {
+        let jobs = shard.jobs(self.tasks.len());
+        let results = self.compute(&jobs, progress)?;
+        Ok(ShardFile {
+            study: SWEEP_STUDY.into(),
+            shard,
+            total: self.tasks.len(),
+            fingerprint: self.fingerprint(),
+            results: jobs.into_iter().zip(results).map(|(job, result)| Entry { job, result }).collect(),
+        })
+    }
+
+    /// The results of all jobs from shard files (checked to be this job list's, complete, once).
+    fn merge(&self, files: &[PathBuf]) -> Result<Vec<SweepResult>, String> {
+        let files: Vec<ShardFile<SweepResult>> = files.iter().map(|p| ShardFile::read(p)).collect::<Result<_, _>>()?;
+        let fp = self.fingerprint();
+        if let Some(f) = files.iter().find(|f| f.study != SWEEP_STUDY || f.total != self.tasks.len() || f.fingerprint != fp) {
+            return Err(format!(
+                "shard {} is of another job list ('{}', {} jobs, fingerprint {}) than this reproduction's section 5.3 sweeps ({} jobs, fingerprint {fp}): run the shards and the merge with the same thesis file and the same --quick",
+                f.shard, f.study, f.total, f.fingerprint, self.tasks.len()
+            ));
+        }
+        crate::shard::merge(files)
+    }
+}
+
+/// `harness reproduce --shard k/N`: runs shard k of N of the section 5.3 sweeps and writes its
+/// results to `out` (merged by `harness reproduce --merge`); returns a line saying what it did.
+pub fn run_shard(opts: &Options, shard: Shard, out: &Path) -> Result<String, String> {
+    let inp = Inputs::load(super::thesis::Thesis::load(&super::repo_root())?)?;
+    let plan = Sweeps::plan(&inp, opts.quick)?;
+    let file = plan.shard(shard, opts.progress)?;
+    file.write(out)?;
+    Ok(format!("shard {shard} of the {SWEEP_STUDY}{}: {} of {} jobs, results in {}", if opts.quick { " (--quick)" } else { "" }, file.results.len(), file.total, out.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Shards of the section 5.3 job list, written to files and merged, give the unsharded
+    /// results bit for bit (the report is a function of them); merge names what is wrong.
+    #[test]
+    fn sharded_sweeps_merge_into_the_unsharded_results() {
+        let inp = Inputs::load(crate::reproduce::thesis::Thesis::load(&crate::reproduce::repo_root()).unwrap()).unwrap();
+        let mut plan = Sweeps::plan(&inp, true).unwrap();
+        assert!(plan.tasks.len() > 40, "{} jobs", plan.tasks.len());
+        let full_fp = plan.fingerprint();
+        // A cheap slice of the real job list: the grid points of the first variant, plus one of
+        // the boundary searches, with shorter runs.
+        plan.tasks.retain(|t| matches!(t, Task::Point(0, 0, _)) || matches!(t, Task::Bounds(4, 0)));
+        plan.sim.duration = 1.0;
+        plan.tol = 0.1;
+        assert_ne!(plan.fingerprint(), full_fp);
+        let whole = plan.compute_all(false).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let n = 3;
+        let path = |k: usize| dir.path().join(format!("sweeps-{k}.toml"));
+        for k in [2, 3, 1] {
+            plan.shard(Shard::new(k, n).unwrap(), false).unwrap().write(&path(k)).unwrap();
+        }
+        let merged = plan.merge(&[path(1), path(2), path(3)]).unwrap();
+        // Debug prints every f64 to the last bit (shortest round trip), NaN as NaN.
+        assert_eq!(format!("{merged:?}"), format!("{whole:?}"));
+        assert!(whole.iter().any(|r| matches!(r, SweepResult::Bounds { .. })));
+
+        let e = plan.merge(&[path(1), path(3)]).unwrap_err();
+        assert!(e.contains("missing") && e.contains("2/3"), "{e}");
+        let e = plan.merge(&[path(1), path(2), path(2), path(3)]).unwrap_err();
+        assert!(e.contains("two shard files"), "{e}");
+        // Shards of another job list (here: other run length) are refused.
+        let mut other = Sweeps::plan(&inp, true).unwrap();
+        other.tasks = plan.tasks.clone();
+        other.sim.duration = 1.1;
+        other.tol = plan.tol;
+        other.shard(Shard::new(2, n).unwrap(), false).unwrap().write(&path(2)).unwrap();
+        let e = plan.merge(&[path(1), path(2), path(3)]).unwrap_err();
+        assert!(e.contains("another job list") && e.contains("--quick"), "{e}");
+        let e = plan.merge(&[dir.path().join("none.toml")]).unwrap_err();
+        assert!(e.contains("none.toml"), "{e}");
+    }
 }

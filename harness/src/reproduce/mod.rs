@@ -38,6 +38,9 @@ pub struct Options {
     pub linear_only: bool,
     /// Run the joint calibration (issue item 2) and report the calibrated tables too.
     pub calibrate: bool,
+    /// Take the section 5.3 sweep results from these shard files (`--merge`, written by
+    /// `--shard k/N`) instead of computing them: the same report as the unsharded run.
+    pub merge: Vec<PathBuf>,
 }
 
 /// What was computed and where it went.
