@@ -59,10 +59,28 @@ pub fn bench_system(name: &str, stop: Option<f64>) -> Result<System> {
     load_system(&benches_dir().join("systems").join(name), stop, &[])
 }
 
+/// This thread's CPU time, s: what a single-threaded run costs even while other processes share
+/// the cores (time spent preempted does not count; page faults and cache effects still do).
+pub fn thread_cpu_s() -> f64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes one timespec; CLOCK_THREAD_CPUTIME_ID is always available on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+/// Wall-clock and thread CPU seconds of `f`.
+fn timed<T>(f: impl FnOnce() -> Result<T>) -> Result<((f64, f64), T)> {
+    let (t0, c0) = (Instant::now(), thread_cpu_s());
+    let x = f()?;
+    Ok(((t0.elapsed().as_secs_f64(), thread_cpu_s() - c0), x))
+}
+
 /// One measured master run: load (unpack, dlopen, instantiate) and run (initialise, step, record).
 pub struct Timed {
     pub load_s: f64,
     pub run_s: f64,
+    /// The run's CPU time (this thread).
+    pub run_cpu_s: f64,
     pub steps: usize,
     pub fmus: usize,
 }
@@ -78,13 +96,12 @@ pub fn time_master(sys: &System) -> Result<(Timed, Recording)> {
     let t0 = Instant::now();
     let mut m = Master::new(sys)?;
     let load_s = t0.elapsed().as_secs_f64();
-    let t1 = Instant::now();
-    let rec = m.run(&RunOptions { progress: false })?;
-    let run_s = t1.elapsed().as_secs_f64();
+    let ((run_s, run_cpu_s), rec) = timed(|| m.run(&RunOptions { progress: false }))?;
     Ok((
         Timed {
             load_s,
             run_s,
+            run_cpu_s,
             steps: sys.steps(),
             fmus: sys.instances.len(),
         },
@@ -788,20 +805,26 @@ fn transit(opts: &Options, t: &mut Table) -> Result<f64> {
     let builtin = bench_system("transit12.toml", stop)?;
     let three = bench_system("transit12-fmu.toml", stop)?;
     let steps = builtin.steps();
+    // Wall clock (best of 3) and, as the figure that survives a busy machine, CPU time (best of 3).
+    let mut cpu = [f64::INFINITY; 4];
     let (b_s, (b_t, b_rec)) = best_of(3, || time_master(&builtin).map(|(tm, r)| (tm.run_s, (tm, r))))?;
     let (f_s, (f_t, _)) = best_of(3, || time_master(&three).map(|(tm, r)| (tm.run_s, (tm, r))))?;
     let (d_s, d_rec) = best_of(3, || {
         let mut d = DirectLoop::new(&three)?;
-        let t0 = Instant::now();
-        let rec = d.run()?;
-        Ok((t0.elapsed().as_secs_f64(), rec))
+        let ((w, c), rec) = timed(|| d.run())?;
+        cpu[2] = cpu[2].min(c);
+        Ok((w, rec))
     })?;
     let (m_s, m_rec) = best_of(3, || {
         let mut m = Monolithic::new(&builtin)?;
-        let t0 = Instant::now();
-        let rec = m.run()?;
-        Ok((t0.elapsed().as_secs_f64(), rec))
+        let ((w, c), rec) = timed(|| m.run())?;
+        cpu[3] = cpu[3].min(c);
+        Ok((w, rec))
     })?;
+    for _ in 0..3 {
+        cpu[0] = cpu[0].min(time_master(&builtin)?.0.run_cpu_s);
+        cpu[1] = cpu[1].min(time_master(&three)?.0.run_cpu_s);
+    }
     let per = |s: f64| s / steps as f64 * 1e6;
     t.row(
         &format!(
@@ -809,33 +832,33 @@ fn transit(opts: &Options, t: &mut Table) -> Result<f64> {
             opts.transit_stop
         ),
         format!("{:.3} us/step", per(b_s)),
-        format!("{steps} steps in {}; load {}", secs(b_s), secs(b_t.load_s)),
+        format!("{steps} steps in {}; CPU {:.3} us/step; load {}", secs(b_s), per(cpu[0]), secs(b_t.load_s)),
     );
     t.row(
         "transit vehicle, master, Terrain + Ride + Seat FMUs (the exported SSP's system)",
         format!("{:.3} us/step", per(f_s)),
-        format!("{} in {}; load {}", steps, secs(f_s), secs(f_t.load_s)),
+        format!("{} in {}; CPU {:.3} us/step; load {}", steps, secs(f_s), per(cpu[1]), secs(f_t.load_s)),
     );
     t.row(
         "same FMI calls from a minimal loop (time inside the 3 FMUs)",
         format!("{:.3} us/step", per(d_s)),
-        format!("{}", secs(d_s)),
+        format!("{}; CPU {:.3} us/step", secs(d_s), per(cpu[2])),
     );
     let own = (f_s - d_s) / (3.0 * steps as f64) * 1e6;
     t.row(
         "**master's own cost** (master - minimal loop) / (3 FMUs x steps)",
         format!("{:.3} us per FMU per step", own),
-        "goal <= 0.3".into(),
+        format!("goal <= 0.3; from CPU times {:.3}", (cpu[1] - cpu[2]) / (3.0 * steps as f64) * 1e6),
     );
     t.row(
         "monolithic in-process (terrain library + ride + seat models, no FMI)",
         format!("{:.3} us/step", per(m_s)),
-        format!("{}", secs(m_s)),
+        format!("{}; CPU {:.3} us/step", secs(m_s), per(cpu[3])),
     );
     t.row(
         "**FMI-coupled / monolithic** (master, built-in terrain)",
         format!("{:.2}x", b_s / m_s),
-        format!("goal <= 1.5x; Terrain.fmu variant {:.2}x", f_s / m_s),
+        format!("goal <= 1.5x; from CPU times {:.2}x; Terrain.fmu variant {:.2}x", cpu[0] / cpu[3], f_s / m_s),
     );
     // Same vehicle, same schedule: the two must agree, else the floor is not the same model.
     let (w, cols) = (MONOLITHIC_COLUMNS.len() + 1, &b_rec.columns);
