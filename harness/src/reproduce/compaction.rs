@@ -141,6 +141,8 @@ pub fn run(inp: &Inputs, repo: &Path, opts: &Options) -> Result<Compaction, Stri
         .map(|s| s.get("eps").and_then(|e| e.as_float()).ok_or("soil without eps".to_string()))
         .collect::<Result<_, _>>()?;
     let stop = if opts.quick { 1.5 } else { 3.0 };
+    // One Compaction.fmu for the soils (runs that start together may each load it once).
+    let _loaded = crate::fmu::keep_loaded();
     let runs: Vec<SoilRun> = soils.par_iter().map(|&e| soil_run(&fmu, e, stop, f_v, &scratch)).collect::<Result<_, _>>()?;
 
     let mut md = String::from("## Compaction (section 4.7): the Table 4-6 soils through Compaction.fmu\n\n");
@@ -217,7 +219,6 @@ pub fn run(inp: &Inputs, repo: &Path, opts: &Options) -> Result<Compaction, Stri
 
     // Section 5.3 sweeps: computed here on all cores, or merged from shard files.
     let plan = Sweeps::plan(inp, opts.quick)?;
-    let _loaded = crate::fmu::keep_loaded();
     let values = if opts.merge.is_empty() { plan.compute_all(opts.progress)? } else { plan.merge(&opts.merge)? };
     let (studies, sim, tol, grid) = (&plan.studies, plan.sim, plan.tol, &plan.grid);
     enum Res<'a> {
