@@ -1071,7 +1071,12 @@ fn sweep(t: &mut Table) -> Result<()> {
     t.row(
         &format!("sweep: {jobs} transit runs ({SWEEP_STOP} s each, own seeds, load included), 1 vs {cores} cores"),
         format!("{} vs {}", secs(t1), secs(tn)),
-        format!("speed-up {:.2}x, efficiency {:.0}% (goal >= 90%); identical results", t1 / tn, 100.0 * eff),
+        format!(
+            "speed-up {:.2}x, efficiency {:.0}% (goal >= 90%), {:.0}% of the control's; identical results",
+            t1 / tn,
+            100.0 * eff,
+            100.0 * eff / (c1 / (cn * cores as f64))
+        ),
     );
     Ok(())
 }
