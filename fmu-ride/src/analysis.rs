@@ -16,10 +16,12 @@
 //! ```
 //! Sensors: `ff.z`, `ff.x` (front frame at the drum axis), `axle.z`, `body.{z,x,phi}`,
 //! `engine.{z,x,phi}`, `cab.{z,x,phi}`, `floor.{z,x}` (seat point), `seat.z` (occupant z_h) and,
-//! with a suspension seat, `seat_mass.z` (z_s). For a cushion-only seat m_s is bolted to the
+//! with a suspension seat, `seat_mass.z` (z_s); the thesis's off-c.g. sensors `thesis.{z_b, x_b,
+//! z_c, x_c, x_h}` (see [`Vehicle::with_sensor_layout`]). For a cushion-only seat m_s is bolted to the
 //! floor; set `SeatLinear::m_s = 0` to compare with a seat FMU that does not feed m_s back.
 
 use crate::assembly::{Body, Coord, Dir, LinearModel, Variant};
+pub use crate::calibration::SensorLayout;
 use crate::modal::{self, Mode};
 use crate::params::{Machine, RideParams, SeatData};
 use nalgebra::{Complex, DMatrix, DVector};
@@ -106,6 +108,21 @@ pub fn chassis_sensors(p: &RideParams, m: &LinearModel) -> Vec<Sensor> {
     ]
 }
 
+/// The thesis's measurement points that sit off the c.g. (section 3.2.3, Eq 4.16), as rows on
+/// the final coordinates: `thesis.z_b`/`thesis.x_b` (body IMU), `thesis.z_c`/`thesis.x_c`
+/// (platform IMU), `thesis.x_h` (seat pad, fore-aft: the seat models are vertical only, so the
+/// pad moves fore-aft with the platform at its height).
+fn thesis_sensors(m: &LinearModel, l: &SensorLayout) -> Vec<Sensor> {
+    let (fx, fy) = m.floor_point;
+    vec![
+        Sensor { name: "thesis.z_b", row: m.point_row(Body::Body, l.body.0, l.body.1, Dir::Z) },
+        Sensor { name: "thesis.x_b", row: m.point_row(Body::Body, l.body.0, l.body.1, Dir::X) },
+        Sensor { name: "thesis.z_c", row: m.point_row(Body::Cab, l.platform.0, l.platform.1, Dir::Z) },
+        Sensor { name: "thesis.x_c", row: m.point_row(Body::Cab, l.platform.0, l.platform.1, Dir::X) },
+        Sensor { name: "thesis.x_h", row: m.point_row(Body::Cab, fx, fy + l.pad_height, Dir::X) },
+    ]
+}
+
 /// Chassis + seat: the thesis's 2-, 7- and 12-DOF vehicles.
 #[derive(Debug, Clone)]
 pub struct Vehicle {
@@ -155,14 +172,23 @@ impl Vehicle {
                 sensors.push(Sensor { name: "seat_mass.z", row: e });
             }
         }
+        sensors.extend(thesis_sensors(&m, &SensorLayout::default()));
         Ok(Vehicle { model: m, sensors, wheelbase: p.l_d + p.l_t })
     }
 
+    /// Places the thesis's body, platform and seat-pad sensors (`thesis.*`) at `layout`.
+    pub fn with_sensor_layout(mut self, layout: &SensorLayout) -> Self {
+        self.sensors.retain(|s| !s.name.starts_with("thesis."));
+        self.sensors.extend(thesis_sensors(&self.model, layout));
+        self
+    }
+
     /// The committed data set of a machine with its seat (cushion-only unless the data says otherwise).
+    /// The adopted data of a machine, sensors where the calibration placed them.
     pub fn for_machine(machine: Machine, variant: Variant) -> Result<Self, String> {
         let p = RideParams::for_machine(machine)?;
         let s = SeatLinear::for_machine(machine)?;
-        Self::assemble(&p, variant, Some(&s))
+        Ok(Self::assemble(&p, variant, Some(&s))?.with_sensor_layout(&SensorLayout::committed()?))
     }
 
     pub fn modes(&self) -> Result<Vec<Mode>, String> {

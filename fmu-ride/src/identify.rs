@@ -459,14 +459,15 @@ pub fn sensor_for(symbol: &str) -> Option<&'static str> {
     Some(match symbol {
         "z_ff" => "ff.z",
         "z_a" => "axle.z",
-        "z_b" => "body.z",
-        "z_c" => "cab.z",
+        "z_b" => "thesis.z_b",
+        "z_c" => "thesis.z_c",
         "z_h" => "seat.z",
         "phi_b" => "body.phi",
         "phi_c" => "cab.phi",
         "x_ff" => "ff.x",
-        "x_b" => "body.x",
-        "x_c" => "cab.x",
+        "x_b" => "thesis.x_b",
+        "x_c" => "thesis.x_c",
+        "x_h" => "thesis.x_h",
         _ => return None,
     })
 }
@@ -527,11 +528,27 @@ pub fn report(cmd: &str, fits: &[(Machine, DataFile, GroupBest)], samples: usize
         let sl = SeatLinear::from_data(&seat);
         let t = Targets::load(*machine)?;
         let obj = objective_of(&p, &seat, &t, &LABELS);
-        let _ = writeln!(s, "## {} compactor\n\nFit objective (sum over both models of w (|ln(f/f_thesis)| - {DEAD_ZONE})+^2, w = {WEIGHT_ZH} for z_h, 1 otherwise): {obj:.5}\n", machine.key());
-        s += &mode_tables(&p, &sl, &t)?;
+        let mut adopted = data.clone();
+        adopted.calibrate(&crate::calibration::Calibration::committed()?)?;
+        let _ = writeln!(s, "## {} compactor\n\n### Adopted parameter set (this identification + the joint calibration of data/calibration.toml)\n\nThe set the FMUs and the reproduction use: `harness reproduce --calibrate` refines cab geometry, longitudinal ratios, damping and the cushion on the published rms tables, keeping the modes within 3% where it can.\n", machine.key());
+        s += &mode_tables(&adopted.ride_params()?, &SeatLinear::from_data(&adopted.seat_data()?), &t)?.replace("### ", "#### ");
+        let _ = writeln!(s, "### Frequency identification alone (data/{}.toml)\n\nFit objective (sum over both models of w (|ln(f/f_thesis)| - {DEAD_ZONE})+^2, w = {WEIGHT_ZH} for z_h, 1 otherwise): {obj:.5}\n", machine.key());
+        s += &mode_tables(&p, &sl, &t)?.replace("### ", "#### ");
         let two = Vehicle::assemble(&p, Variant::Dof2, None)?;
         let m2 = two.modes()?;
-        let _ = writeln!(s, "### 2-DOF (Eqs 2.1-2.4)\n\nSection 4.4: modes near {} and {} Hz. Ours: {:.3} Hz (zeta {:.3}) and {:.3} Hz (zeta {:.3}), deviations {:+.1}% and {:+.1}%.\n", t.two_dof[0], t.two_dof[1], m2[0].f_n, m2[0].zeta, m2[1].f_n, m2[1].zeta, 100.0 * (m2[0].f_n / t.two_dof[0] - 1.0), 100.0 * (m2[1].f_n / t.two_dof[1] - 1.0));
+        // The 2-DOF body lumps m_b, m_e, m_c on k_d and k_t: Table 4-1 values; the identified
+        // heights only shift its c.g. and inertia. Its reachable range shows what they can do.
+        let mut rng2 = ChaCha8Rng::seed_from_u64(7);
+        let (mut lo2, mut hi2) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for _ in 0..samples.min(500) {
+            let x: Vec<f64> = UNKNOWNS.iter().map(|u| rng2.random_range(u.lo..u.hi)).collect();
+            let (pp, _) = apply(&p, &seat, &x);
+            for (k, m) in Vehicle::assemble(&pp, Variant::Dof2, None)?.modes()?.iter().take(2).enumerate() {
+                (lo2[k], hi2[k]) = (lo2[k].min(m.f_n), hi2[k].max(m.f_n));
+            }
+        }
+        let bounce = ((p.k_d_z + p.k_t_z) / (p.m_b + p.m_e + p.m_c)).sqrt() / (2.0 * PI);
+        let _ = writeln!(s, "### 2-DOF (Eqs 2.1-2.4)\n\nSection 4.4: modes near {} and {} Hz. Ours: {:.3} Hz (zeta {:.3}) and {:.3} Hz (zeta {:.3}), deviations {:+.1}% and {:+.1}%. Over the identified parameters' bounds the two modes range over {:.2}-{:.2} Hz and {:.2}-{:.2} Hz: they are set by Table 4-1 (uncoupled bounce sqrt((k_d + k_t)/(m_b + m_e + m_c))/2pi = {bounce:.2} Hz from printed values alone), so a deviation here is the printed data's, not the identification's.\n", t.two_dof[0], t.two_dof[1], m2[0].f_n, m2[0].zeta, m2[1].f_n, m2[1].zeta, 100.0 * (m2[0].f_n / t.two_dof[0] - 1.0), 100.0 * (m2[1].f_n / t.two_dof[1] - 1.0), lo2[0], hi2[0], lo2[1], hi2[1]);
 
         let k_h_printed = data.seat.get("k_h_printed").map(|e| e.value).ok_or("seat entry k_h_printed (Table 4-1) missing")?;
         s += &rms_table(*machine, &p, &sl, k_h_printed)?;
@@ -570,7 +587,10 @@ pub fn report(cmd: &str, fits: &[(Machine, DataFile, GroupBest)], samples: usize
         let ratio = chain_min_ratio(seat.m_h, p.m_c + seat.m_s);
         let f22 = (k_h_printed / seat.m_h).sqrt() / (2.0 * PI);
         let tr = Transit::load(*machine)?;
-        let _ = writeln!(s, "Cushion and cab bounce: an occupant m_h = {} kg on a cushion on a platform of {} kg (m_c + m_s) on its mounts forms a two-mass chain whose two frequencies are at least a factor {:.3} apart for any stiffnesses (`chain_min_ratio`); the thesis's z_c = 5.6 Hz and z_h = 6.1 Hz are a factor {:.3} apart, so no positive k_h, k_cf, k_cr place both (the body and pitch couplings add DOFs but do not remove the bound's cause, the small mass ratio). With Table 4-1's k_h = 22 kN/m the uncoupled cushion frequency is {:.2} Hz. Choice: k_h is fitted within the 3-7 Hz range of Section 5.2.3 together with the other unknowns, so that the modal targets (the acceptance criterion of the model) are met wherever they can be: z_c = 5.6 Hz is kept and z_h is left about 20% high, the best any cushion gives with z_c on target. Evidence for the other reading, shown in the transit table above: the thesis's rms values put the seat below the platform (Table 4-4/4-5 model columns z_h/z_c = {:.2} (7-DOF) and {:.2} (12-DOF) for this machine; Table 5-4 vs 5-2 for the 6cyl: 2.72 at the seat vs 3.21 at the floor), i.e. an isolating, soft cushion as Table 4-1's 22 kN/m gives (columns 22k), while the identified stiff cushion amplifies. The seat FMU's k_h (and `SeatLinear::k_h`) selects either.\n", seat.m_h, p.m_c + seat.m_s, ratio, 6.1 / 5.6, f22, tr.model_7dof[4] / tr.model_7dof[3], tr.model_12dof[4] / tr.model_12dof[3]);
+        let a_seat = adopted.seat_data()?;
+        let f_adopted = (a_seat.k_h / a_seat.m_h).sqrt() / (2.0 * PI);
+        let z_adopted = a_seat.c_h / (2.0 * (a_seat.k_h * a_seat.m_h).sqrt());
+        let _ = writeln!(s, "Cushion and cab bounce (the contradiction of Table 4-1's k_h = 22 kN/m, uncoupled {f22:.2} Hz, with the z_h = 6.1 Hz of Tables 4-2/4-3): an occupant m_h = {} kg on a cushion on a platform of {} kg (m_c + m_s) on its mounts forms a two-mass chain whose two undamped frequencies are at least a factor {:.3} apart for any stiffnesses (`chain_min_ratio`); the thesis's z_c = 5.6 Hz and z_h = 6.1 Hz are a factor {:.3} apart. The frequency fit alone (tables above) therefore keeps z_c and leaves z_h about 20% high with a stiff cushion. The thesis's response tables say the opposite: its model columns put the seat below the platform (Table 4-4/4-5 z_h/z_c = {:.2} (7-DOF) and {:.2} (12-DOF) for this machine; Table 5-4's 'nominal soft cushion' 2.72 m/s2 vs 3.21 at the floor in Table 5-2), which only a soft cushion gives. Choice: the adopted set takes the cushion from the joint calibration on the response tables including Table 5-4 (the only table that isolates it), with z_h left out of the frequency targets: f_h = {f_adopted:.2} Hz (k_h = {:.0} N/m), zeta_h = {z_adopted:.2}. With that much cushion damping the two modes are strongly damped and coupled, and their f_n = |lambda|/2pi (Eq 4.6, the thesis's definition) is not bound by the undamped chain: the adopted tables above have z_c and z_h both near the thesis's. Table 4-1's 22 kN/m was evaluated too (REPRODUCTION.md, \"Joint calibration\"): it moves the occupant mode to about 3.3 Hz and improves the rms tables little. The seat FMU's k_h, c_h select any cushion.\n", seat.m_h, p.m_c + seat.m_s, ratio, 6.1 / 5.6, tr.model_7dof[4] / tr.model_7dof[3], tr.model_12dof[4] / tr.model_12dof[3], a_seat.k_h);
     }
     let _ = writeln!(s, "## Bounds of the identified parameters\n\n| unknown | lower | upper | reason |\n|---|---|---|---|");
     for u in &UNKNOWNS {

@@ -6,11 +6,13 @@
 //! - [`assembly`]: M, C, K and input matrices from named parameters (2/7/12-DOF)
 //! - [`modal`]: eigenvalues, frequencies, damping, mode shapes, mode labelling
 //! - [`analysis`]: chassis + seat linear model, FRF, PSD response, band rms
+//! - [`calibration`]: the joint calibration layer applied on top of the identified data
 //! - [`identify`]: the fit of the parameters the thesis omits (used by `identify-ride`)
 //! - [`fmu`]: the FMU model (exact discretisation between communication points)
 
 pub mod analysis;
 pub mod assembly;
+pub mod calibration;
 pub mod fmu;
 pub mod identify;
 pub mod modal;

@@ -186,8 +186,33 @@ impl DataFile {
     pub fn parse(text: &str) -> Result<Self, String> {
         toml::from_str(text).map_err(|e| format!("ride data file: {e}"))
     }
+    /// The adopted data of a machine: the identification with the committed calibration applied.
     pub fn load(machine: Machine) -> Result<Self, String> {
+        let mut d = Self::identified(machine)?;
+        d.calibrate(&crate::calibration::Calibration::committed()?)?;
+        Ok(d)
+    }
+    /// The committed `data/<machine>.toml` alone (Table 4-1 and the frequency identification):
+    /// the base of `identify-ride` and of the joint calibration.
+    pub fn identified(machine: Machine) -> Result<Self, String> {
         Self::parse(machine.data_text())
+    }
+    /// Applies a calibration (on identified data); every value it changes names it as source.
+    pub fn calibrate(&mut self, cal: &crate::calibration::Calibration) -> Result<(), String> {
+        let (p, s) = (self.ride_params()?, self.seat_data()?);
+        let (q, k_h, c_h) = crate::calibration::apply(&p, s.m_h, &cal.x);
+        let set = |t: &mut BTreeMap<String, Entry>, name: &str, old: f64, new: f64| {
+            if let Some(e) = t.get_mut(name).filter(|_| old != new) {
+                e.source = cal.source(&format!("the frequency identification gave {old:.6}"));
+                e.value = new;
+            }
+        };
+        for (name, ..) in PARAMS {
+            set(&mut self.ride, name, p.get(name).unwrap_or(f64::NAN), q.get(name).unwrap_or(f64::NAN));
+        }
+        set(&mut self.seat, "k_h", s.k_h, k_h);
+        set(&mut self.seat, "c_h", s.c_h, c_h);
+        Ok(())
     }
     pub fn ride_params(&self) -> Result<RideParams, String> {
         RideParams::from_entries(&self.ride)
@@ -219,7 +244,7 @@ impl DataFile {
 }
 
 impl RideParams {
-    /// The embedded data set of a machine.
+    /// The adopted data set of a machine (identified, then calibrated).
     pub fn for_machine(machine: Machine) -> Result<Self, String> {
         DataFile::load(machine)?.ride_params()
     }

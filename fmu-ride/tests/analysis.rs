@@ -95,3 +95,31 @@ fn band_rms_agrees_with_an_independent_quadrature() {
     assert!(veh.rms_band("cab.z", 5.0, 1.0, wb, v, &s, 100).is_err());
     assert!(veh.accel_psd("no.such", 1.0, wb, v, &s).unwrap_err().contains("unknown sensor"));
 }
+
+/// The thesis's off-c.g. sensors (Eq 4.16's R_sens) are rigid-body points: at the default layout
+/// the IMUs are the c.g. outputs, and any offset adds the lever arm of the pitch.
+#[test]
+fn thesis_sensors_are_rigid_body_points_of_the_layout() {
+    use fmu_ride::calibration::SensorLayout;
+    let row = |veh: &Vehicle, n: &str| veh.sensor(n).unwrap().row.clone();
+    for v in [Variant::Dof7, Variant::Dof12] {
+        let (p, veh) = vehicle(Machine::SixCyl, v);
+        for (thesis, ours) in [("thesis.z_b", "body.z"), ("thesis.x_b", "body.x"), ("thesis.z_c", "cab.z"), ("thesis.x_c", "cab.x")] {
+            assert_eq!(row(&veh, thesis), row(&veh, ours), "{v:?} {thesis}");
+        }
+        let l = SensorLayout { body: (0.4, 0.3), platform: (-0.2, -0.25), pad_height: 0.5 };
+        let moved = veh.clone().with_sensor_layout(&l);
+        let (pb, pc) = (row(&veh, "body.phi"), row(&veh, "cab.phi"));
+        // z = z_cg - X phi, x = x_cg + Y phi (the sign convention of point_row: pitch nose-down positive).
+        assert!((row(&moved, "thesis.z_b") - (row(&veh, "body.z") - 0.4 * &pb)).amax() < 1e-12);
+        assert!((row(&moved, "thesis.x_b") - (row(&veh, "body.x") + 0.3 * &pb)).amax() < 1e-12);
+        assert!((row(&moved, "thesis.z_c") - (row(&veh, "cab.z") + 0.2 * &pc)).amax() < 1e-12);
+        assert!((row(&moved, "thesis.x_c") - (row(&veh, "cab.x") - 0.25 * &pc)).amax() < 1e-12);
+        // The seat pad moves fore-aft with the platform at pad_height above the floor (h_cm below the cab c.g.).
+        assert!((row(&moved, "thesis.x_h") - (row(&veh, "cab.x") + (0.5 - p.h_cm) * &pc)).amax() < 1e-12);
+        if v == Variant::Dof7 {
+            // The 7-DOF model has no fore-aft coordinates: its fore-aft cells come from pitch alone.
+            assert_eq!(row(&veh, "body.x").amax(), 0.0);
+        }
+    }
+}

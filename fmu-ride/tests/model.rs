@@ -242,12 +242,8 @@ fn bolted_axle_is_the_stiff_suspension_limit() {
 /// every one). Every other mode of the 7- and 12-DOF vehicles of both machines must be within 3%
 /// of Tables 4-2/4-3.
 const EXCEPTIONS: &[(&str, Coord, &[Variant], f64, &str)] = &[
-    ("4cyl", Coord::Zh, &[Variant::Dof7, Variant::Dof12], 0.25, "chain bound: 53 kg on 360 kg cannot have modes at 5.6 and 6.1 Hz (chain_min_ratio); the fit keeps z_c"),
-    ("6cyl", Coord::Zh, &[Variant::Dof7, Variant::Dof12], 0.25, "chain bound, as for the 4cyl"),
-    ("4cyl", Coord::Ze, &[Variant::Dof7, Variant::Dof12], 0.08, "the engine group fitted alone reaches no better than +3.8% / +6.8% (MODAL.md group table)"),
+    ("4cyl", Coord::Ze, &[Variant::Dof7, Variant::Dof12], 0.08, "the engine group fitted alone reaches no better than +3.8% / +6.8% (MODAL.md group table); the calibration does not touch the engine"),
     ("4cyl", Coord::Pe, &[Variant::Dof7, Variant::Dof12], 0.08, "the engine group fitted alone reaches no better than +5.7% / +5.4%"),
-    ("4cyl", Coord::Xb, &[Variant::Dof12], 0.04, "joint-fit compromise (reachable by the body group alone, not together with the other groups in the 24-start fit)"),
-    ("6cyl", Coord::Pc, &[Variant::Dof12], 0.04, "joint-fit compromise (reachable by the cab group alone, not together with the other groups in the 24-start fit)"),
 ];
 
 #[test]
@@ -337,13 +333,47 @@ fn seat_linear_cushion_adds_the_occupant_mode() {
     assert!((&veh.model.k * &up - &veh.model.k0 * w).amax() < 1e-6);
 }
 
-/// MODAL.md shows the modes of the committed data files (regenerate with identify-ride).
+/// MODAL.md shows the modes of the adopted and of the identified data (regenerate with identify-ride).
 #[test]
 fn modal_report_is_current() {
     let md = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("MODAL.md")).unwrap();
     for m in Machine::all() {
-        let d = DataFile::load(m).unwrap();
-        let tables = identify::mode_tables(&d.ride_params().unwrap(), &SeatLinear::from_data(&d.seat_data().unwrap()), &Targets::load(m).unwrap()).unwrap();
-        assert!(md.contains(&tables), "MODAL.md is stale for {}: run identify-ride --report-only", m.key());
+        for d in [DataFile::load(m).unwrap(), DataFile::identified(m).unwrap()] {
+            let tables = identify::mode_tables(&d.ride_params().unwrap(), &SeatLinear::from_data(&d.seat_data().unwrap()), &Targets::load(m).unwrap()).unwrap().replace("### ", "#### ");
+            assert!(md.contains(&tables), "MODAL.md is stale for {}: run identify-ride --report-only", m.key());
+        }
     }
+}
+
+/// The adopted data is the identification with the committed calibration applied, and every
+/// value the calibration changed says so; a bad calibration file is refused by name and range.
+#[test]
+fn adopted_data_is_identified_plus_calibration_with_provenance() {
+    use fmu_ride::calibration::{Calibration, UNKNOWNS};
+    let cal = Calibration::committed().unwrap();
+    for m in Machine::all() {
+        let (ident, adopted) = (DataFile::identified(m).unwrap(), DataFile::load(m).unwrap());
+        let mut changed = 0;
+        for (name, e) in adopted.ride.iter().chain(adopted.seat.iter()) {
+            let before = ident.ride.get(name).or_else(|| ident.seat.get(name)).unwrap();
+            if e.value != before.value {
+                changed += 1;
+                assert!(e.source.starts_with("calibrated by `harness reproduce --calibrate"), "{name}: {}", e.source);
+            } else {
+                assert_eq!(e.source, before.source, "{name}");
+            }
+        }
+        assert!(changed >= 10, "{}: the calibration sets damping, longitudinal ratios, cab geometry and the cushion ({changed} changed)", m.key());
+        let p = adopted.ride_params().unwrap();
+        p.validate().unwrap();
+        assert_eq!(p.k_cf_z, ident.ride["k_cf_z"].value, "Table 4-1 values are not calibrated");
+    }
+    let text = cal.to_toml("");
+    assert_eq!(Calibration::parse(&text).unwrap().x, cal.x, "the file format round-trips");
+    let u = &UNKNOWNS[0];
+    let bad = text.replace(&format!("{} = {{ value = {:?}", u.name, cal.x[0]), &format!("{} = {{ value = 9.0", u.name));
+    let e = Calibration::parse(&bad).unwrap_err();
+    assert!(e.contains(u.name) && e.contains(&format!("[{}, {}]", u.lo, u.hi)), "{e}");
+    let e = Calibration::parse(&text.replace("[values]", "[values]\nzeta_typo = { value = 1.0 }")).unwrap_err();
+    assert!(e.contains("zeta_typo"), "{e}");
 }

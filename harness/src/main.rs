@@ -109,8 +109,9 @@ enum Command {
         /// Shorter compaction runs and coarser sweeps (under a minute)
         #[arg(long)]
         quick: bool,
-        /// Also run the joint calibration of the omitted parameters (seeded, reproducible) and
-        /// report the nine model tables with the calibrated set; writes calibration.toml
+        /// Instead of reproducing, fit the joint calibration of the omitted parameters (seeded,
+        /// reproducible, about 30 min on 2 cores) and write fmu-ride/data/calibration.toml, the adopted
+        /// parameter set; rerun scripts/reproduce.sh afterwards (it rebuilds the FMUs)
         #[arg(long)]
         calibrate: bool,
         /// No progress bar
@@ -269,8 +270,12 @@ fn run(cli: Cli) -> harness::Result<()> {
             harness::bench::run(&opts)?;
         }
         Command::Reproduce { out, quick, calibrate, quiet, shard, shard_out, merge } => {
+            if calibrate {
+                println!("{}", harness::reproduce::calibrate(quick).map_err(harness::Error::Other)?);
+                return Ok(());
+            }
             let out = out.unwrap_or_else(|| harness::reproduce::repo_root().join("results"));
-            let opts = harness::reproduce::Options { out, quick, progress: !quiet, linear_only: false, calibrate, merge };
+            let opts = harness::reproduce::Options { out, quick, progress: !quiet, linear_only: false, merge };
             if let Some(shard) = shard {
                 let file = shard_out.unwrap_or_else(|| PathBuf::from(format!("sweeps-shard-{}-of-{}.toml", shard.k, shard.n)));
                 println!("{}", harness::reproduce::compaction::run_shard(&opts, shard, &file).map_err(harness::Error::Other)?);

@@ -31,7 +31,7 @@ fn table_4_2_modes_are_the_modal_library_s() {
 #[test]
 fn report_is_written_and_the_drum_suspension_statement_is_evaluated() {
     let out = reproduce::repo_root().join("target").join("tmp").join("reproduce-test");
-    let o = reproduce::run(&reproduce::Options { out: out.clone(), quick: true, progress: false, linear_only: true, calibrate: false, merge: vec![] }).unwrap();
+    let o = reproduce::run(&reproduce::Options { out: out.clone(), quick: true, progress: false, linear_only: true, merge: vec![] }).unwrap();
     let text = std::fs::read_to_string(&o.report).unwrap();
     for id in ["4-2", "4-3", "4-4", "4-5", "5-1", "5-2", "5-3", "5-4", "5-5", "5-6", "5-8"] {
         assert!(text.contains(&format!("### Table {id}:")), "Table {id} missing from REPRODUCTION.md");
@@ -52,16 +52,30 @@ fn report_is_written_and_the_drum_suspension_statement_is_evaluated() {
 }
 
 #[test]
-fn committed_calibration_is_within_bounds_and_improves_the_fit() {
+fn the_adopted_set_is_the_committed_calibration_on_the_identification_and_fits_better() {
+    let base = Inputs::identified(Thesis::load(&reproduce::repo_root()).unwrap()).unwrap();
+    let fit = reproduce::calibrate::score(&base, fmu_ride::calibration::Calibration::committed().unwrap()).unwrap();
+    // What the tables use is what the FMUs start with (fmu-ride's adopted data).
     let inp = inputs();
-    let c = reproduce::calibrate::load(&inp, &reproduce::calibration_file()).unwrap().expect("harness/src/reproduce/calibration.toml is committed");
-    for (u, x) in reproduce::calibrate::UNKNOWNS.iter().zip(&c.x) {
-        assert!((u.lo..=u.hi).contains(x), "{} = {x} outside [{}, {}]", u.name, u.lo, u.hi);
+    for m in Machine::all() {
+        let (p, s) = inp.machine(m);
+        assert_eq!(*p, fmu_ride::params::RideParams::for_machine(m).unwrap(), "{}", m.key());
+        assert_eq!(*s, fmu_ride::analysis::SeatLinear::for_machine(m).unwrap(), "{}", m.key());
+        assert_eq!(fit.inputs.machine(m).0, p);
     }
-    // Re-evaluated here at full resolution: the calibrated set fits the nine tables better than
-    // the frequency-only identification, and the objective is what the tables give.
-    let t = reproduce::calibrate::target_tables(&c.inputs).unwrap();
-    assert_eq!(t.len(), 9);
-    assert!((reproduce::calibrate::objective_of(&t) - c.objective).abs() < 1e-12);
-    assert!(c.objective < c.committed_objective, "{} vs {}", c.objective, c.committed_objective);
+    assert_eq!(inp.layout, fmu_ride::calibration::SensorLayout::committed().unwrap());
+    // Re-evaluated at full resolution: the calibration fits the nine tables better than the
+    // frequency identification alone.
+    assert_eq!(reproduce::calibrate::target_tables(&fit.inputs).unwrap().len(), 10, "the nine target tables and 5-4");
+    assert!(fit.objective < 0.5 * fit.identified_objective, "{} vs {}", fit.objective, fit.identified_objective);
+}
+
+#[test]
+fn bounce_pitch_correlation_inverts_rigid_body_kinematics() {
+    let (sz, sp, rho, l_d, l_t) = (0.35_f64, 0.24_f64, -0.49_f64, 1.5_f64, 1.4_f64);
+    let c = rho * sz * sp;
+    let z_ff = (sz * sz + l_d * l_d * sp * sp - 2.0 * l_d * c).sqrt();
+    let z_a = (sz * sz + l_t * l_t * sp * sp + 2.0 * l_t * c).sqrt();
+    let got = reproduce::tables::bounce_pitch_correlation(z_ff, z_a, sp, l_d, l_t);
+    assert!((got - rho).abs() < 1e-12, "{got}");
 }

@@ -44,8 +44,8 @@ fn overrides_reach_parameters_and_signals() {
 }
 
 #[test]
-fn cushion_seat_scenarios_use_the_identified_vehicle_cushion() {
-    // The scenario files repeat the identified cushion of fmu-ride's data; they must not drift.
+fn cushion_seat_scenarios_use_the_adopted_vehicle_cushion() {
+    // The scenario files repeat the adopted (calibrated) cushion of fmu-ride's data; they must not drift.
     let seat = fmu_ride::analysis::SeatLinear::for_machine(fmu_ride::params::Machine::SixCyl).unwrap();
     for p in scenarios() {
         let sys = System::load(&p).unwrap();

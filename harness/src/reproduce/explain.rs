@@ -1,5 +1,5 @@
 //! Why a cell deviates: a reason for every cell outside tolerance, and the account of what the
-//! committed parameters were identified from and what the published model results could still
+//! adopted parameters were identified from and what the published model results could still
 //! determine (issue item 2).
 
 use super::linear::Travel;
@@ -44,7 +44,7 @@ fn worst_mode(inp: &Inputs, p: &RideParams, s: &SeatLinear) -> Result<f64, Strin
 }
 
 /// How the nominal 6cyl cells respond to each omitted-parameter group (evidence for the reasons
-/// and for what a joint calibration could identify).
+/// and for what the joint calibration can identify).
 pub fn probes(inp: &Inputs) -> Result<(Vec<Probe>, f64), String> {
     let (p0, s0) = (&inp.p6, &inp.s6);
     let base = cells(inp, p0, s0)?;
@@ -58,9 +58,9 @@ pub fn probes(inp: &Inputs) -> Result<(Vec<Probe>, f64), String> {
     let printed_kh = inp.thesis.f64(&["vehicle", "6cyl", "k_h_z"])?;
     type Change = Box<dyn Fn(&mut RideParams, &mut SeatLinear)>;
     let changes: Vec<(&'static str, Change)> = vec![
-        ("all engine and cab mount damping x3 (zeta 0.05 -> 0.15)", Box::new(move |p, _| mul(p, &["c_ef_z", "c_er_z", "c_cf_z", "c_cr_z", "c_ef_x", "c_er_x", "c_cf_x", "c_cr_x"], 3.0))),
+        ("all engine and cab mount damping x3", Box::new(move |p, _| mul(p, &["c_ef_z", "c_er_z", "c_cf_z", "c_cr_z", "c_ef_x", "c_er_x", "c_cf_x", "c_cr_x"], 3.0))),
         ("cab mount damping x3", Box::new(move |p, _| mul(p, &["c_cf_z", "c_cr_z", "c_cf_x", "c_cr_x"], 3.0))),
-        ("cushion damping c_h x2 (zeta 0.25 -> 0.5)", Box::new(|_, s| s.c_h *= 2.0)),
+        ("cushion damping c_h x2", Box::new(|_, s| s.c_h *= 2.0)),
         ("cushion k_h = Table 4-1's printed value", Box::new(move |_, s| s.k_h = printed_kh)),
         ("longitudinal stiffness of tires and all mounts x0.5", Box::new(move |p, _| mul(p, &["k_d_x", "k_t_x", "k_ef_x", "k_er_x", "k_cf_x", "k_cr_x"], 0.5))),
         ("longitudinal damping of tires and all mounts x3", Box::new(move |p, _| mul(p, &["c_d_x", "c_t_x", "c_ef_x", "c_er_x", "c_cf_x", "c_cr_x"], 3.0))),
@@ -96,13 +96,13 @@ pub fn probe_table(inp: &Inputs, tables: &[Table], probes: &[Probe], base_mode: 
     let _ = inp;
     let mut s = String::from("## Sensitivity of the nominal 6cyl cells to the omitted parameters
 
-Each row changes one group the thesis does not print and gives ours(changed) / ours(committed) for seven cells, and the worst deviation of the 12-DOF natural frequencies from Table 4-3 after the change. A group that moves an rms cell strongly while the frequencies stay put can only be identified from the rms tables (the joint calibration of issue item 2).
+Each row changes one group the thesis does not print and gives ours(changed) / ours(adopted) for seven cells, and the worst deviation of the 12-DOF natural frequencies from Table 4-3 after the change. A group that moves an rms cell strongly while the frequencies stay put can only be identified from the rms tables (the joint calibration of issue item 2, which fitted the adopted set).
 
 ");
     let _ = writeln!(s, "| change | {} | worst 12-DOF mode deviation |
 |---|{}---|", PROBE_CELLS.join(" | "), "---|".repeat(7));
     let f = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.2}"));
-    let _ = writeln!(s, "| **thesis / ours (what a fit would need)** | {} | {:.1}% (committed) |", needed.iter().map(|x| f(*x)).collect::<Vec<_>>().join(" | "), 100.0 * base_mode);
+    let _ = writeln!(s, "| **thesis / ours (what a fit would need)** | {} | {:.1}% (adopted) |", needed.iter().map(|x| f(*x)).collect::<Vec<_>>().join(" | "), 100.0 * base_mode);
     for p in probes {
         let _ = writeln!(s, "| {} | {} | {:.1}% |", p.name, p.ratios.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(" | "), 100.0 * p.worst_mode);
     }
@@ -136,41 +136,38 @@ pub fn reasons(inp: &Inputs, tables: &mut [Table]) -> Result<(), String> {
 
 fn reason(id: &str, label: &str, axis: Axis, dev: Option<f64>) -> String {
     let Some(d) = dev else {
-        return "x_h (fore-aft at the seat pad) is not an output of our models: the seat model (Eq 2.8) is vertical only, as the thesis's".into();
+        return "not computed by our models".into();
     };
-    if d < -0.99 && axis == Axis::ForeAft && label.starts_with("7-DOF") {
-        return "the 7-DOF model (Eqs 2.5-2.7) has no fore-aft coordinates, so fore-aft at a c.g. is zero; the thesis's nonzero 7-DOF values imply sensors above the c.g. (x = h phi) at heights it does not print".into();
-    }
     let up = if d > 0.0 { "larger" } else { "smaller" };
     let seat = label.contains("z_h") || id == "5-4";
     match (id, axis) {
-        ("4-2" | "4-3", _) => "fmu-ride identified the omitted parameters (mount positions, heights, longitudinal stiffnesses, cushion) from these frequencies within physical bounds and cannot place every mode at once (fmu-ride MODAL.md: best each mode group reaches alone); with the cushion and cab bounce coupled, the energy labelling may also swap z_c and z_h".into(),
-        _ if seat => format!("occupant response {up} than the thesis's: the cushion k_h was identified from the 6.1 Hz z_h mode (Table 4-1's 22 kN/m contradicts it) and its damping c_h is an assumption (zeta 0.25); the occupant sits on the lightly damped cab bounce"),
-        (_, Axis::ForeAft) => format!("fore-aft response {up} than the thesis's: set by the longitudinal stiffness and damping of tires and mounts and by the heights of bodies and mounts, none printed; identified from frequencies only, damping assumed"),
-        (_, Axis::Pitch) => format!("pitch response {up} than the thesis's: cab pitch is set by the cab mount positions l_cf, l_cr (identified from frequencies only) and the mount damping (assumed zeta 0.05, not printed)"),
-        (_, Axis::Vertical) => format!("vertical response {up} than the thesis's: the lightly damped cab and body modes dominate; mount damping is not printed (assumed zeta 0.05)"),
+        ("4-2" | "4-3", _) => "natural frequency: the mount positions, heights and longitudinal ratios are shared by the frequency fit and the rms tables, and the joint calibration trades this mode against the rms cells (fmu-ride MODAL.md: the best each mode group reaches alone, and the cushion/cab-bounce chain bound for z_h)".into(),
+        _ if seat => format!("occupant response {up} than the thesis's: the cushion f_h, zeta_h are calibrated between the z_h mode (needs a stiff cushion, Tables 4-2/4-3) and the rms tables (need an isolating one, Table 4-1's 22 kN/m); no single cushion satisfies both"),
+        (_, Axis::ForeAft) => format!("fore-aft response {up} than the thesis's: set by the longitudinal stiffness and damping of tires and mounts and by the heights of bodies, mounts and sensors, none printed (calibrated within bounds); the 7-DOF model's fore-aft cells come only from pitch at the sensor heights"),
+        (_, Axis::Pitch) => format!("pitch response {up} than the thesis's: cab pitch is set by the cab mount spacing l_cf, l_cr and the mount damping, neither printed (calibrated within bounds)"),
+        (_, Axis::Vertical) => format!("vertical response {up} than the thesis's: the lightly damped body and cab modes dominate; mount damping and sensor positions are not printed (calibrated within bounds)"),
     }
 }
 
-/// "What is identified from what": the sources of the committed data, per parameter class.
+/// "What is identified from what": the sources of the adopted data, per parameter class.
 pub fn identification(_inp: &Inputs, tables: &[Table]) -> Result<String, String> {
     let mut s = String::from("## What is identified from what\n\n");
-    let _ = writeln!(s, "The parameters of Table 4-1 are used as printed. The others come from fmu-ride's `identify-ride` (committed data files; source of each value below): positions and heights of the engine and cab mounts, longitudinal stiffness ratios and the cushion stiffness are fitted to the natural frequencies of Tables 4-2/4-3 only; every damping value the thesis omits is an assumption. The tables below use these committed values; the joint calibration (section \"Joint calibration\" at the end, `harness reproduce --calibrate`) fits the groups below to the published model results as well, within physical bounds, and reports the nine tables again with that one parameter set. Which published figure determines which group:\n");
-    let _ = writeln!(s, "| parameter group | committed value determined by | published figures that determine it in the joint calibration |\n|---|---|---|");
+    let _ = writeln!(s, "The parameters of Table 4-1 are used as printed. The others come in two reproducible layers: fmu-ride's `identify-ride` fits engine and cab mount positions, heights, longitudinal stiffness ratios and the cushion to the natural frequencies of Tables 4-2/4-3 (damping from stated assumptions; `fmu-ride/data/*.toml`); `harness reproduce --calibrate` then refines the groups below jointly on the nine published model tables (`fmu-ride/data/calibration.toml`, section \"Joint calibration\"). The FMUs and every table use the result. Which published figure determines which group:\n");
+    let _ = writeln!(s, "| parameter group | frequency identification | joint calibration |\n|---|---|---|");
     for (g, now, then) in [
-        ("cab mount positions l_cf, l_cr; heights h_c, h_cm", "Tables 4-2/4-3 (z_c, phi_c, x_c modes)", "Tables 4-4/4-5 phi_c and x_c rows; Table 5-1 and 5-3 pitch and fore-aft columns (fore-aft at the floor = x_c - h_cm phi_c)"),
-        ("sensor heights of x_b, x_c, x_ff", "the c.g. / drum axis (our sensors)", "not printed; the thesis's nonzero 7-DOF fore-aft values need sensors above the c.g.: unidentifiable, not calibrated"),
+        ("cab mount positions l_cf, l_cr; heights h_c, h_cm", "Tables 4-2/4-3 (z_c, phi_c, x_c modes)", "with Tables 4-4/4-5 phi_c, x_c and Tables 5-1, 5-3 pitch and fore-aft columns"),
+        ("sensor positions (body IMU, platform IMU, seat pad; Eq 4.16)", "at the c.g.", "Tables 4-4/4-5: the 7-DOF fore-aft cells (pitch at the sensor height), z_b, z_c, x_h"),
+        ("engine mount positions l_ef, l_er; heights h_e, h_em", "Tables 4-2/4-3 (z_e, phi_e, x_e modes)", "not calibrated: no rms table has an engine sensor"),
+        ("mount damping (z and x), engine and cab", "assumption zeta = 0.05 (natural rubber)", "peak heights: Tables 4-4/4-5 z_c, z_h; Table 5-1 a vs a_w; Table 5-3"),
+        ("cushion k_h, c_h", "k_h from the z_h mode; c_h assumption zeta 0.25", "Tables 4-4/4-5 z_h together with the z_h mode"),
+        ("longitudinal stiffness ratios and damping", "x_b, x_e, x_c modes (12-DOF); damping with the vertical c/k", "fore-aft columns of Tables 4-4/4-5, 5-1..5-6"),
+        ("road levels behind Table 5-1", "ISO 8608 geometric means (interpretation)", "one level factor for all classes (Tables 5-1..5-6)"),
+        ("track spectrum per machine", "one spectrum for both (interpretation)", "one level factor per machine (Tables 4-4/4-5)"),
         ("drum mass, articulation geometry (Tables 5-6/5-7)", "interpretations stated under the tables", "not calibrated"),
-        ("engine mount positions l_ef, l_er; heights h_e, h_em", "Tables 4-2/4-3 (z_e, phi_e, x_e modes)", "no rms table has an engine sensor: not calibrated, stays identified from the frequencies only (unidentifiable from the published rms)"),
-        ("mount damping c_ef, c_er, c_cf, c_cr (z and x)", "assumption zeta = 0.05 (natural rubber)", "the peak heights: Tables 4-4/4-5 z_c, z_h; Table 5-1 vertical a vs a_w"),
-        ("cushion k_h, c_h", "k_h from the z_h mode (6.1 Hz); c_h assumption zeta 0.25", "Table 5-4 nominal cushion row; Tables 4-4/4-5 z_h"),
-        ("longitudinal stiffness k_d^x, k_t^x, k_ej^x, k_cj^x and damping", "x_b, x_e, x_c modes (12-DOF); damping assumed proportional", "fore-aft columns of Tables 4-4/4-5, 5-1..5-6"),
-        ("road levels behind Table 5-1", "ISO 8608 geometric means (interpretation)", "Table 5-1 a columns: one level factor per class (reported under Table 5-1)"),
-        ("track spectrum per machine", "one spectrum for both (interpretation)", "Tables 4-4/4-5 model columns: one level factor per machine (reported under the tables)"),
     ] {
         let _ = writeln!(s, "| {g} | {now} | {then} |");
     }
-    let _ = writeln!(s, "\nSources of the committed values:\n");
+    let _ = writeln!(s, "\nSources of the adopted values:\n");
     let _ = writeln!(s, "| machine | parameter | value | source |\n|---|---|---|---|");
     for m in Machine::all() {
         let d = DataFile::load(m)?;

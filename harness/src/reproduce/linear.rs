@@ -16,7 +16,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// uses a coarser grid and re-evaluates its result at full resolution.
 pub static GRID_DIVISOR: AtomicUsize = AtomicUsize::new(1);
 
-fn grid(n: usize) -> usize {
+/// Points of a grid of `n` at the current divisor.
+pub fn grid(n: usize) -> usize {
     (n / GRID_DIVISOR.load(Ordering::Relaxed).max(1)).max(8)
 }
 

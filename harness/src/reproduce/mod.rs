@@ -36,8 +36,6 @@ pub struct Options {
     pub progress: bool,
     /// Skip the compaction co-simulations and sweeps (tests of the linear tables).
     pub linear_only: bool,
-    /// Run the joint calibration (issue item 2) and report the calibrated tables too.
-    pub calibrate: bool,
     /// Take the section 5.3 sweep results from these shard files (`--merge`, written by
     /// `--shard k/N`) instead of computing them: the same report as the unsharded run.
     pub merge: Vec<PathBuf>,
@@ -128,64 +126,54 @@ pub fn conclusions(inp: &Inputs, tables: &[Table]) -> Result<Vec<Statement>, Str
 
 /// Where the committed calibration lives (rewritten by `harness reproduce --calibrate`).
 pub fn calibration_file() -> PathBuf {
-    repo_root().join("harness").join("src").join("reproduce").join("calibration.toml")
+    repo_root().join("fmu-ride").join("data").join("calibration.toml")
 }
 
-/// The joint calibration: fit it (with `--calibrate`, rewriting the committed file) or load the
-/// committed one, and report the nine model tables with that one parameter set.
-fn calibration_section(inp: &Inputs, opts: &Options, summary: &mut String) -> Result<(String, String), String> {
+/// `harness reproduce --calibrate`: fits the joint calibration on the frequency identification
+/// and writes `fmu-ride/data/calibration.toml`. The FMUs and the harness embed that file, so
+/// the reproduction with the new set is the next `scripts/reproduce.sh` (which rebuilds them).
+pub fn calibrate(quick: bool) -> Result<String, String> {
+    let base = Inputs::identified(thesis::Thesis::load(&repo_root())?)?;
+    let (starts, evals, seed) = if quick { (2, 400, 2631) } else { (4, 6000, 2631) };
+    let cmd = format!("harness reproduce --calibrate{}", if quick { " --quick" } else { "" });
+    let fit = calibrate::calibrate(&base, starts, evals, seed, &cmd)?;
+    let t = calibrate::target_tables(&fit.inputs)?;
+    let rms = t.iter().map(|x| format!("{} {}", x.id, x.rms_log().map_or("-".into(), |r| format!("{r:.3}")))).collect::<Vec<_>>().join(", ");
+    let summary = format!("Objective {:.5} (frequency identification alone: {:.5}); rms ln(ours/thesis) per table: {rms}.", fit.objective, fit.identified_objective);
+    let file = calibration_file();
+    std::fs::write(&file, fit.calibration.to_toml(&summary)).map_err(|e| format!("{}: {e}", file.display()))?;
+    Ok(format!("{summary}\nwrote {}\nThe FMUs and the harness embed it: `bash scripts/reproduce.sh` rebuilds them and reproduces with it; `cargo run --release -p fmu-ride --bin identify-ride -- --report-only` refreshes fmu-ride/MODAL.md.", file.display()))
+}
+
+/// The joint calibration the tables use: what it fitted, what it bought over the frequency
+/// identification alone, and what each table reaches when fitted alone.
+fn calibration_section(base: &Inputs, fit: &calibrate::Fit, tables: &[Table], summary: &mut String) -> Result<(String, String), String> {
+    let c = &fit.calibration;
     let mut md = String::from("## Joint calibration of the omitted parameters (issue item 2)\n\n");
-    let committed_file = calibration_file();
-    let cmd = "harness reproduce --calibrate";
-    let c = if opts.calibrate {
-        let (starts, evals, seed) = if opts.quick { (2, 400, 2631) } else { (4, 2000, 2631) };
-        let c = calibrate::calibrate(inp, starts, evals, seed)?;
-        let text = calibrate::to_toml(&c, &format!("{cmd}{}", if opts.quick { " --quick" } else { "" }));
-        for f in [opts.out.join("calibration.toml"), committed_file.clone()] {
-            std::fs::write(&f, &text).map_err(|e| format!("{}: {e}", f.display()))?;
-        }
-        c
-    } else {
-        match calibrate::load(inp, &committed_file)? {
-            Some(c) => c,
-            None => {
-                let _ = writeln!(md, "No committed calibration ({} missing): `{cmd}` fits the {} unknowns below jointly to the nine model tables (seeded multi-start Nelder-Mead in the physical bounds) and writes it. Unknowns and bounds:\n", committed_file.display(), calibrate::UNKNOWNS.len());
-                for u in &calibrate::UNKNOWNS {
-                    let _ = writeln!(md, "- `{}` in [{}, {}]: {}", u.name, u.lo, u.hi, u.why);
-                }
-                return Ok((md + "\n", String::new()));
-            }
-        }
-    };
-    let mut t = calibrate::target_tables(&c.inputs)?;
-    explain::reasons(&c.inputs, &mut t)?;
-    let met = t.iter().all(|t| t.rms_log().is_none_or(|r| r <= report::RMS_LOG_TARGET));
-    let cells_ok = t.iter().all(|t| t.failures() == 0);
-    let _ = writeln!(md, "Fitted by `{}` ({} starts incl. the committed point, seed {}, {} objective evaluations on a coarser integration grid; the tables below are re-evaluated at full resolution), committed in `harness/src/reproduce/calibration.toml`: objective {:.4} (with the committed fmu-ride parameters: {:.4}). The same values apply to both machines (same operator station, mounts and seat, Table 4-1); fmu-ride's data files are not changed.\n", c.command, c.starts, c.seed, c.evals, c.objective, c.committed_objective);
-    md += &calibrate::markdown(&c, &calibrate::committed(inp));
-    let _ = writeln!(md, "\nTarget (rms ln <= {} in every model table, every cell within tolerance): {}. {}\n", report::RMS_LOG_TARGET, if met && cells_ok { "**met**" } else { "**not met** with this parameter set" }, if met && cells_ok { "" } else { "What keeps it from the target is listed per cell below; an unknown at its bound means the published tables pull it beyond the physical range. Structural limits no parameter can move: x_h is not modelled (2 cells per model column of Tables 4-4/4-5), and the 7-DOF model has no fore-aft coordinates, so its x_b and x_c at the c.g. are zero while the thesis prints 0.04-0.14." });
-    let _ = writeln!(md, "{}", report::summary(&t));
-    // The section 6.2 conclusions again with the calibrated set (Tables 5-2 and 5-4 recomputed).
-    let all = linear_tables(&c.inputs)?;
-    let concl = conclusions(&c.inputs, &all)?;
-    let _ = writeln!(md, "Section 6.2 conclusions with the calibrated set:\n\n{}", report::statements(&concl));
-    let _ = writeln!(summary, "  section 6.2 conclusions with the calibrated set: {} of {} hold", concl.iter().filter(|x| x.holds).count(), concl.len());
+    let met = tables.iter().filter(|t| t.target).all(|t| t.rms_log().is_none_or(|r| r <= report::RMS_LOG_TARGET));
+    let cells_ok = tables.iter().filter(|t| t.target).all(|t| t.failures() == 0);
+    let _ = writeln!(md, "Fitted by `{}` ({} starts incl. the identified point, seed {}, {} objective evaluations on a coarser integration grid; the tables are evaluated at full resolution) and committed in `fmu-ride/data/calibration.toml`, which fmu-ride applies on top of its frequency identification: it is the parameter set of the FMUs and of every table in this report. Objective {:.4}; with the frequency identification alone (nominal levels, sensors at the c.g.) {:.4}. One set for both machines (same operator station, mounts, seat and instrumentation, Table 4-1 and section 3.2); Table 5-4 (the seat rows) is fitted too, as the only table that isolates the cushion; the objective holds every natural frequency but z_h within issue 3's {}% band wherever it can (a steep penalty from 2.5%).\n", c.command, c.starts, c.seed, c.evaluations, fit.objective, fit.identified_objective, 100.0 * calibrate::MODE_BAND);
+    md += &calibrate::markdown(c, &calibrate::identified_point(base));
+    let _ = writeln!(md, "\nTarget (rms ln <= {} in every model table, every cell within tolerance): {}.\n", report::RMS_LOG_TARGET, if met && cells_ok { "**met**" } else { "**not met**; what keeps each cell out is in its reason, and the per-table fits below show which tables cannot reach the target even alone" });
+    let ident = calibrate::target_tables(base)?;
+    let _ = writeln!(md, "With the frequency identification alone (for comparison):\n\n{}", report::summary(&ident));
+    // The cushion contradiction, measured: the same calibration with Table 4-1's printed k_h.
+    let printed = base.thesis.f64(&["vehicle", "6cyl", "k_h_z"])?;
+    let mut x = c.x.clone();
+    let i = fmu_ride::calibration::UNKNOWNS.iter().position(|u| u.name == "f_h").ok_or("no f_h unknown")?;
+    x[i] = (printed / base.s6.m_h).sqrt() / (2.0 * std::f64::consts::PI);
+    let soft = calibrate::target_tables(&base.calibrated(&x))?;
+    let _ = writeln!(md, "The same calibration with Table 4-1's printed cushion k_h = {printed} N/m (f_h = {:.2} Hz instead of {:.2} Hz), the other reading of the cushion contradiction (objective {:.3} instead of {:.3}):\n\n{}", x[i], c.x[i], calibrate::objective_of(&soft), fit.objective, report::summary(&soft));
     if !c.alone.is_empty() {
-        let _ = writeln!(md, "Each model table fitted alone (same unknowns and bounds, local search from the joint optimum, coarse grid): the best rms ln(ours/thesis) a table reaches when the other eight are ignored. A table above {} here cannot meet the target jointly either, as far as this search finds.\n\n| table | joint fit | fitted alone | reachable alone |\n|---|---|---|---|", report::RMS_LOG_TARGET);
+        let _ = writeln!(md, "Each model table fitted alone (same unknowns and bounds, local search from the joint optimum, coarse grid, the table's own objective: its rms plus its cell and mode penalties): the rms ln(ours/thesis) at that table's best point when the other tables are ignored. A table above {} here cannot meet the target jointly either, as far as this search finds.\n\n| table | joint fit | fitted alone | reachable alone |\n|---|---|---|---|", report::RMS_LOG_TARGET);
         for (id, r) in &c.alone {
-            let joint = t.iter().find(|x| x.id == id).and_then(|x| x.rms_log()).unwrap_or(f64::NAN);
+            let joint = tables.iter().find(|x| x.id == id).and_then(|x| x.rms_log()).unwrap_or(f64::NAN);
             let _ = writeln!(md, "| {id} | {joint:.3} | {r:.3} | {} |", if *r <= report::RMS_LOG_TARGET { "yes" } else { "**no**" });
         }
         let _ = writeln!(md);
     }
-    for tb in &t {
-        let mut tb = tb.clone();
-        tb.title = format!("{} (calibrated)", tb.title);
-        md += &report::table(&tb);
-    }
-    let rms = t.iter().map(|x| format!("{} {}", x.id, x.rms_log().map_or("-".into(), |r| format!("{r:.3}")))).collect::<Vec<_>>().join(", ");
-    let _ = writeln!(summary, "  joint calibration (objective {:.3}, committed parameters {:.3}): rms ln {rms}", c.objective, c.committed_objective);
-    let top = format!("objective {:.3} (committed parameters {:.3}); rms ln(ours/thesis) per table: {rms}; {} of {} cells outside tolerance; section 6.2 conclusions: {} of {} hold. Target {}.", c.objective, c.committed_objective, t.iter().map(Table::failures).sum::<usize>(), t.iter().map(|x| x.rows.len()).sum::<usize>(), concl.iter().filter(|x| x.holds).count(), concl.len(), if met && cells_ok { "met" } else { "not met: the per-table fits alone (end of the report) show which tables cannot reach it within the bounds" });
+    let _ = writeln!(summary, "  joint calibration: objective {:.3} (frequency identification alone {:.3}); target {}", fit.objective, fit.identified_objective, if met && cells_ok { "met" } else { "not met" });
+    let top = format!("objective {:.3} (frequency identification alone {:.3}); target {}.", fit.objective, fit.identified_objective, if met && cells_ok { "met" } else { "not met: the per-table fits alone (section \"Joint calibration\") show which tables cannot reach it within the bounds" });
     Ok((md, top))
 }
 
@@ -194,7 +182,9 @@ pub fn run(opts: &Options) -> Result<Outcome, String> {
     let repo = repo_root();
     let thesis = thesis::Thesis::load(&repo)?;
     std::fs::create_dir_all(&opts.out).map_err(|e| format!("cannot create the results folder {}: {e}", opts.out.display()))?;
-    let inp = Inputs::load(thesis)?;
+    let base = Inputs::identified(thesis)?;
+    let fit = calibrate::score(&base, fmu_ride::calibration::Calibration::committed()?)?;
+    let inp = fit.inputs.clone();
     let tables = linear_tables(&inp)?;
     let mut statements = conclusions(&inp, &tables)?;
     let mut figures = figures::linear(&inp, &opts.out)?;
@@ -214,12 +204,9 @@ pub fn run(opts: &Options) -> Result<Outcome, String> {
     let mut summary_lines = String::new();
     let mut md = String::new();
     let _ = writeln!(md, "# Reproduction of the thesis's results\n\nGenerated by `harness reproduce{}` from the committed parameter data (`fmu-ride/data/*.toml`, `fmu-compaction/data`), the thesis values in `../shared/reference/thesis-tables.toml`. Do not edit by hand.\n", if opts.quick { " --quick" } else { "" });
-    let _ = writeln!(md, "Tolerances (issue, reproduction item 2): vertical and pitch cells within 15%, fore-aft cells within 30%, per-table rms of ln(ours/thesis) at most {} over the nine model tables 4-2, 4-3, 4-4, 4-5, 5-1, 5-2, 5-3, 5-5, 5-6. Deviations are measured and explained, not tuned away: the parameters are fmu-ride's identification from the natural frequencies only (see \"What is identified from what\").\n", report::RMS_LOG_TARGET);
-    let (cal_md, cal_top) = calibration_section(&inp, opts, &mut summary_lines)?;
-    let _ = writeln!(md, "## Summary per table\n\nWith the committed fmu-ride parameters (identified from the natural frequencies only):\n\n{}", report::summary(&tables));
-    if !cal_top.is_empty() {
-        let _ = writeln!(md, "With the jointly calibrated parameter set (section \"Joint calibration\" at the end; same values for both machines): {cal_top}\n");
-    }
+    let _ = writeln!(md, "Tolerances (issue, reproduction item 2): vertical and pitch cells within 15%, fore-aft cells within 30%, per-table rms of ln(ours/thesis) at most {} over the nine model tables 4-2, 4-3, 4-4, 4-5, 5-1, 5-2, 5-3, 5-5, 5-6. Deviations are measured and explained, not tuned away: the parameters the thesis omits are fmu-ride's identification from the natural frequencies refined by the joint calibration on the published tables, both reproducible commands (see \"What is identified from what\" and \"Joint calibration\").\n", report::RMS_LOG_TARGET);
+    let (cal_md, cal_top) = calibration_section(&base, &fit, &tables, &mut summary_lines)?;
+    let _ = writeln!(md, "## Summary per table\n\nWith the adopted parameter set (fmu-ride's frequency identification and its joint calibration, section \"Joint calibration\"): {cal_top}\n\n{}", report::summary(&tables));
     let _ = writeln!(md, "## Section 6.2 conclusions and compaction findings as checked statements\n\n{}", report::statements(&statements));
     let _ = writeln!(md, "{}", explain::identification(&inp, &tables)?);
     let (probes, base_mode) = explain::probes(&inp)?;

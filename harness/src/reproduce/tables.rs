@@ -7,7 +7,8 @@ use evaluation::weighting::Weighting;
 use fmu_ride::analysis::{SeatLinear, Vehicle};
 use fmu_ride::assembly::Variant;
 use fmu_ride::identify;
-use fmu_ride::params::{Machine, RideParams};
+use fmu_ride::calibration::{self, Calibration, SensorLayout};
+use fmu_ride::params::{DataFile, Machine, RideParams};
 use fmu_terrain::spectrum::Spectrum;
 
 /// Axis of a table cell; it sets the tolerance of the issue (vertical and pitch 15%, fore-aft 30%).
@@ -95,6 +96,8 @@ pub struct Inputs {
     pub road_scale: f64,
     /// Level factor on the identified track spectrum per machine [4cyl, 6cyl] (Tables 4-4/4-5).
     pub track_scale: [f64; 2],
+    /// Where the thesis's body, platform and seat-pad sensors sit (both machines).
+    pub layout: SensorLayout,
     pub p4: RideParams,
     pub s4: SeatLinear,
     pub p6: RideParams,
@@ -102,16 +105,32 @@ pub struct Inputs {
 }
 
 impl Inputs {
+    /// The adopted set: fmu-ride's identified data with its committed calibration applied.
     pub fn load(thesis: Thesis) -> Result<Self, String> {
-        Ok(Inputs {
-            thesis,
-            road_scale: 1.0,
-            track_scale: [1.0, 1.0],
-            p4: RideParams::for_machine(Machine::FourCyl)?,
-            s4: SeatLinear::for_machine(Machine::FourCyl)?,
-            p6: RideParams::for_machine(Machine::SixCyl)?,
-            s6: SeatLinear::for_machine(Machine::SixCyl)?,
-        })
+        let cal = Calibration::committed()?;
+        Ok(Self::identified(thesis)?.calibrated(&cal.x))
+    }
+    /// The frequency identification alone (Table 4-1 + identify-ride), excitation levels at the
+    /// interpretation's nominal, sensors at the c.g.: the base of the joint calibration.
+    pub fn identified(thesis: Thesis) -> Result<Self, String> {
+        let data = |m: Machine| -> Result<(RideParams, SeatLinear), String> {
+            let d = DataFile::identified(m)?;
+            Ok((d.ride_params()?, SeatLinear::from_data(&d.seat_data()?)))
+        };
+        let ((p4, s4), (p6, s6)) = (data(Machine::FourCyl)?, data(Machine::SixCyl)?);
+        Ok(Inputs { thesis, road_scale: 1.0, track_scale: [1.0, 1.0], layout: SensorLayout::default(), p4, s4, p6, s6 })
+    }
+    /// These (identified) inputs with a calibration vector applied (fmu_ride::calibration).
+    pub fn calibrated(&self, x: &[f64]) -> Self {
+        let mut inp = self.clone();
+        for (p, s) in [(&mut inp.p4, &mut inp.s4), (&mut inp.p6, &mut inp.s6)] {
+            let (q, k_h, c_h) = calibration::apply(p, s.m_h, x);
+            *p = q;
+            (s.k_h, s.c_h) = (k_h, c_h);
+        }
+        (inp.road_scale, inp.track_scale) = calibration::excitation_levels(x);
+        inp.layout = calibration::sensor_layout(x);
+        inp
     }
     pub fn machine(&self, m: Machine) -> (&RideParams, &SeatLinear) {
         match m {
@@ -174,12 +193,12 @@ fn track(th: &Thesis, speed: f64, scale: f64) -> Result<impl Fn(f64) -> f64, Str
     Ok(fmu_ride::analysis::track_psd(s0 * scale, n1, n2, speed))
 }
 
-/// Our transit rms (0.5-20 Hz, 10 km/h, track) for the thesis sensor symbols; None for x_h.
+/// Our transit rms (0.5-20 Hz, 10 km/h, track) at the thesis's sensors (None: a symbol we do not map).
 pub fn transit_values(inp: &Inputs, m: Machine, v: Variant, syms: &[String], scale: f64) -> Result<Vec<Option<f64>>, String> {
     let th = &inp.thesis;
     let (p, s) = inp.machine(m);
     let speed = th.f64(&["track", "speed_kmh"])? / 3.6;
-    let veh = Vehicle::assemble(p, v, Some(s))?;
+    let veh = Vehicle::assemble(p, v, Some(s))?.with_sensor_layout(&inp.layout);
     let tr = Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed };
     let names: Vec<&str> = syms.iter().filter_map(|s| identify::sensor_for(s)).collect();
     let psd = track(th, speed, scale)?;
@@ -221,16 +240,43 @@ pub fn transit(inp: &Inputs, m: Machine) -> Result<Table, String> {
     // far a machine-specific spectrum would have to differ.
     let k = (scale_logs.iter().sum::<f64>() / scale_logs.len().max(1) as f64).exp();
     let s0 = th.f64(&["track", "S_g_omega_0"])?;
+    let level = inp.track_scale[(m == Machine::SixCyl) as usize];
+    // The front-frame and axle sensors sit on the body at known points (l_d ahead, l_t behind
+    // the c.g.), so with phi_b they fix, by rigid-body kinematics, the correlation of bounce and
+    // pitch at the c.g.: a property of the model's modes that no sensor position can change.
+    let p = inp.machine(m).0;
+    let idx = |sym: &str| syms.iter().position(|x| x == sym);
+    let mut corr = String::new();
+    if let (Some(f), Some(a), Some(ph)) = (idx("z_ff"), idx("z_a"), idx("phi_b")) {
+        for (vi, v) in [Variant::Dof7, Variant::Dof12].iter().enumerate() {
+            let (t, o) = &ours_by_v[vi];
+            let th_rho = bounce_pitch_correlation(t[f], t[a], t[ph], p.l_d, p.l_t);
+            let our_rho = match (o[f], o[a], o[ph]) {
+                (Some(zf), Some(za), Some(pb)) => bounce_pitch_correlation(zf, za, pb, p.l_d, p.l_t),
+                _ => f64::NAN,
+            };
+            corr += &format!("{}{}-DOF: thesis {th_rho:+.2}, ours {our_rho:+.2}", if vi > 0 { "; " } else { "" }, v.dof());
+        }
+    }
     Ok(Table {
         id: table_id("transit", m),
         title: format!("Transit rms 0.5-20 Hz at {} km/h on the identified track, {} compactor (m/s2, rad/s2)", th.f64(&["track", "speed_kmh"])?, m.key()),
         target: true,
         rows,
         notes: vec![
-            format!("Input: the identified track of section 4.2.2 (S_g(Omega_0) = {s0} m^3, N1 = {}, N2 = {}) for this machine as for the other: the thesis identifies one mean track spectrum from both vehicles' drum responses (Figure 4-2) and does not say whether Tables 4-4/4-5 used a spectrum per machine. Sensitivity: every rms scales with sqrt(S_g(Omega_0)); the single level that best fits this table's vertical and pitch model cells is {:.2} x S_g(Omega_0) (rms x {k:.2}), i.e. a machine-specific spectrum {} would be needed.", th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?, k * k, if (k - 1.0).abs() < 0.05 { "is not" } else { "differing by that factor" }),
+            format!("Input: the identified track of section 4.2.2 (S_g(Omega_0) = {s0} m^3, N1 = {}, N2 = {}) at the calibrated level {level:.3} x S_g(Omega_0) for this machine: the thesis identifies one mean track spectrum from both vehicles' drum responses (Figure 4-2) and does not say whether Tables 4-4/4-5 used a spectrum per machine. Sensitivity: every rms scales with the square root of the level; the single level that would best fit this table's vertical and pitch model cells alone is {:.2} x the one used (rms x {k:.2}).", th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?, k * k),
+            format!("Bounce-pitch correlation at the body c.g. implied by the z_ff, z_a and phi_b cells through rigid-body kinematics (z_ff = z - l_d phi, z_a = z + l_t phi): {corr}. It is set by the coupling of the body modes (Table 4-1's masses, inertia and support stiffnesses) and no sensor position moves it; where the thesis's is strongly negative and ours near zero, z_ff comes out low and z_a high together."),
             format!("Measured values (not compared; the model columns are the targets):\n\n{measured_cmp}"),
         ],
     })
+}
+
+/// Correlation coefficient of bounce z and pitch phi at the body c.g. from the rms of two body
+/// points at -l_d and +l_t (lever arms as in `point_row`: z_point = z - X phi) and of phi.
+pub fn bounce_pitch_correlation(z_ff: f64, z_a: f64, phi: f64, l_d: f64, l_t: f64) -> f64 {
+    let c = ((l_d * l_d - l_t * l_t) * phi * phi - (z_ff * z_ff - z_a * z_a)) / (2.0 * (l_d + l_t));
+    let var_z = z_ff * z_ff - l_d * l_d * phi * phi + 2.0 * l_d * c;
+    c / (var_z.max(0.0).sqrt() * phi)
 }
 
 /// The four vehicle figures used by Tables 5-2..5-8: 12-DOF 6cyl, class C, 10 km/h, floor.
@@ -415,7 +461,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
         let spec = Spectrum::iso8608_letter(class).map_err(|e| e.to_string())?;
         let road = inp.road_scale;
         let floor_psd = move |f: f64| road * spec.temporal_density_hz(f, v);
-        let f = super::linear::log_grid(OPERATING_BAND.0, OPERATING_BAND.1, 4001);
+        let f = super::linear::log_grid(OPERATING_BAND.0, OPERATING_BAND.1, super::linear::grid(4001));
         let floor = tr.psd(&["floor.z"], &floor_psd, &f)?;
         let mut ms = 0.0;
         for k in 1..f.len() {

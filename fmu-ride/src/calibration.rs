@@ -1,0 +1,185 @@
+//! The adopted parameter set: the frequency identification refined by the joint calibration.
+//!
+//! Two reproducible layers on top of Table 4-1:
+//! 1. `data/<machine>.toml`: the values the natural frequencies determine, fitted by
+//!    `identify-ride` to Tables 4-2/4-3 (damping from stated assumptions);
+//! 2. `data/calibration.toml`: the unknowns below, fitted by `harness reproduce --calibrate`
+//!    jointly to the thesis's nine published model tables (frequencies and rms responses).
+//!
+//! [`crate::params::DataFile::load`] returns layer 1 with layer 2 applied (every changed value's
+//! source says so); [`crate::params::DataFile::identified`] returns layer 1 alone, the base of
+//! both fits, so rerunning either command reproduces the committed files.
+
+use crate::identify::ZETA_RUBBER;
+pub use crate::identify::Unknown;
+use crate::params::RideParams;
+use std::fmt::Write as _;
+
+/// The calibrated unknowns, in the order of the vector in `data/calibration.toml`. One set serves
+/// both machines (same operator station, mounts, seat and instrumentation, Table 4-1, section 3.2).
+pub const UNKNOWNS: [Unknown; 21] = [
+    Unknown { name: "zeta_cab", lo: 0.02, hi: 0.30, why: "cab mount damping ratio (z and x): rubber 0.02-0.1, hydro/viscous mounts up to 0.3" },
+    Unknown { name: "zeta_eng", lo: 0.02, hi: 0.30, why: "engine mount damping ratio (z and x), as the cab's" },
+    Unknown { name: "f_h", lo: 3.0, hi: 7.0, why: "uncoupled cushion frequency, Hz (section 5.2.3: unsuspended cushions 3-7 Hz)" },
+    Unknown { name: "zeta_h", lo: 0.1, hi: 0.5, why: "cushion damping ratio (polyurethane cushions with occupant 0.2-0.35; wider bound)" },
+    Unknown { name: "kx_d", lo: 0.1, hi: 1.5, why: "drum mount k_d^x / k_d^z (rubber shear softer than compression)" },
+    Unknown { name: "kx_t", lo: 0.1, hi: 3.0, why: "tire k_t^x / k_t^z" },
+    Unknown { name: "kx_e", lo: 0.2, hi: 5.0, why: "engine mount k_ej^x / k_ej^z" },
+    Unknown { name: "kx_c", lo: 0.2, hi: 5.0, why: "cab mount k_cj^x / k_cj^z" },
+    Unknown { name: "zeta_x", lo: 0.3, hi: 5.0, why: "scale of the longitudinal drum and tire damping over the vertical c/k ratio (tire-soil shear adds damping)" },
+    Unknown { name: "l_cf", lo: 0.1, hi: 1.0, why: "front cab mount ahead of the cab c.g., m (within the platform length)" },
+    Unknown { name: "l_cr", lo: 0.1, hi: 1.0, why: "rear cab mount behind the cab c.g., m" },
+    Unknown { name: "h_cm", lo: 0.05, hi: 1.2, why: "cab c.g. above its mounts / floor, m (open platform with ROPS)" },
+    Unknown { name: "hm_c", lo: 0.0, hi: 0.8, why: "cab mount plane above the body c.g., m (mounts on top of the rear frame)" },
+    Unknown { name: "body_x", lo: -0.3, hi: 1.0, why: "body IMU ahead of the body c.g., m (section 3.2.3: on the rear frame close to the c.g., 'close to hitch', i.e. towards the articulation)" },
+    Unknown { name: "body_z", lo: -0.3, hi: 0.8, why: "body IMU above the body c.g., m (on the rear frame)" },
+    Unknown { name: "platform_x", lo: -0.6, hi: 0.6, why: "platform IMU ahead of the cab c.g., m (on the platform floor near the seat, 'close to cab c.g.')" },
+    Unknown { name: "platform_z", lo: -1.2, hi: 0.3, why: "platform IMU above the cab c.g., m (on the floor: about -h_cm)" },
+    Unknown { name: "pad_height", lo: 0.3, hi: 0.7, why: "seat-pad accelerometer above the floor at the seat point, m (seated operator, cushion top)" },
+    Unknown { name: "road", lo: 0.5, hi: 2.0, why: "ISO 8608 class level over its geometric mean (a class spans x0.5..x2), Tables 5-1..5-6" },
+    Unknown { name: "track4", lo: 0.5, hi: 2.0, why: "4cyl track level over the identified S_g(Omega_0) (Figure 4-1: the machines' spectra differ below 0.4 cycle/m)" },
+    Unknown { name: "track6", lo: 0.5, hi: 2.0, why: "6cyl track level over the identified S_g(Omega_0)" },
+];
+
+fn value(x: &[f64], name: &str) -> f64 {
+    x[UNKNOWNS.iter().position(|u| u.name == name).expect("a calibration unknown")]
+}
+
+/// Where the thesis's sensors sit (section 3.2.3; Eq 4.16's R_sens), which it does not print:
+/// offsets (forward, up) from the body and cab c.g. and the seat pad's height above the floor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorLayout {
+    pub body: (f64, f64),
+    pub platform: (f64, f64),
+    pub pad_height: f64,
+}
+
+impl Default for SensorLayout {
+    /// IMUs at the c.g. (our outputs), the pad at a typical seat height.
+    fn default() -> Self {
+        SensorLayout { body: (0.0, 0.0), platform: (0.0, 0.0), pad_height: 0.45 }
+    }
+}
+
+/// The vehicle half of an unknown vector applied to the identified parameters of one machine
+/// (`p`, and the cushion on an occupant of mass `m_h`): returns the parameters and (k_h, c_h).
+/// `p` must be the identified set: its mount damping is the ZETA_RUBBER assumption.
+pub fn apply(p: &RideParams, m_h: f64, x: &[f64]) -> (RideParams, f64, f64) {
+    let v = |n: &str| value(x, n);
+    let mut p = p.clone();
+    let (zc, ze) = (v("zeta_cab") / ZETA_RUBBER, v("zeta_eng") / ZETA_RUBBER);
+    // Longitudinal mount stiffness from its ratio; damping at constant zeta scales with sqrt(k)
+    // (c = 2 zeta sqrt(k m)).
+    for (kx, kz, cx, ratio, z) in [("k_ef_x", "k_ef_z", "c_ef_x", v("kx_e"), ze), ("k_er_x", "k_er_z", "c_er_x", v("kx_e"), ze), ("k_cf_x", "k_cf_z", "c_cf_x", v("kx_c"), zc), ("k_cr_x", "k_cr_z", "c_cr_x", v("kx_c"), zc)] {
+        let (old, kzv, c) = (p.get(kx).expect("ride parameter"), p.get(kz).expect("ride parameter"), p.get(cx).expect("ride parameter"));
+        let new = ratio * kzv;
+        p.set(kx, new);
+        p.set(cx, c * (new / old).sqrt() * z);
+    }
+    for (n, z) in [("c_ef_z", ze), ("c_er_z", ze), ("c_cf_z", zc), ("c_cr_z", zc)] {
+        let c = p.get(n).expect("ride parameter");
+        p.set(n, c * z);
+    }
+    p.k_d_x = v("kx_d") * p.k_d_z;
+    p.c_d_x = v("zeta_x") * p.c_d_z / p.k_d_z * p.k_d_x;
+    p.k_t_x = v("kx_t") * p.k_t_z;
+    p.c_t_x = v("zeta_x") * p.c_t_z / p.k_t_z * p.k_t_x;
+    p.l_cf = v("l_cf");
+    p.l_cr = v("l_cr");
+    p.h_cm = v("h_cm");
+    p.h_c = v("h_cm") + v("hm_c");
+    let w = 2.0 * std::f64::consts::PI * v("f_h");
+    let k_h = w * w * m_h;
+    let c_h = 2.0 * v("zeta_h") * (k_h * m_h).sqrt();
+    (p, k_h, c_h)
+}
+
+impl SensorLayout {
+    /// The committed calibration's layout.
+    pub fn committed() -> Result<Self, String> {
+        Ok(sensor_layout(&Calibration::committed()?.x))
+    }
+}
+
+pub fn sensor_layout(x: &[f64]) -> SensorLayout {
+    let v = |n: &str| value(x, n);
+    SensorLayout { body: (v("body_x"), v("body_z")), platform: (v("platform_x"), v("platform_z")), pad_height: v("pad_height") }
+}
+
+/// Road-class level factor (Tables 5-1..5-8) and track level factors [4cyl, 6cyl] (Tables 4-4/4-5).
+pub fn excitation_levels(x: &[f64]) -> (f64, [f64; 2]) {
+    (value(x, "road"), [value(x, "track4"), value(x, "track6")])
+}
+
+/// How the committed vector was fitted, and the evidence it leaves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Calibration {
+    pub command: String,
+    pub seed: u64,
+    pub starts: usize,
+    pub evaluations: usize,
+    pub x: Vec<f64>,
+    /// Best rms ln(ours/thesis) of each model table fitted alone (table id, value).
+    pub alone: Vec<(String, f64)>,
+}
+
+pub fn at_bound(u: &Unknown, x: f64) -> bool {
+    let d = 0.01 * (u.hi - u.lo);
+    x <= u.lo + d || x >= u.hi - d
+}
+
+impl Calibration {
+    /// The committed `data/calibration.toml`.
+    pub fn committed() -> Result<Self, String> {
+        Self::parse(include_str!("../data/calibration.toml")).map_err(|e| format!("fmu-ride/data/calibration.toml: {e}"))
+    }
+
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let t: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+        let vals = t.get("values").and_then(|v| v.as_table()).ok_or("no [values] table")?;
+        let meta = t.get("calibration").and_then(|v| v.as_table()).ok_or("no [calibration] table")?;
+        let int = |k: &str| meta.get(k).and_then(|v| v.as_integer()).unwrap_or(0).max(0);
+        let mut x = Vec::new();
+        for u in &UNKNOWNS {
+            let v = vals.get(u.name).and_then(|e| e.get("value")).and_then(|v| v.as_float()).ok_or_else(|| format!("unknown `{}` missing; rerun `harness reproduce --calibrate`", u.name))?;
+            if !(u.lo..=u.hi).contains(&v) {
+                return Err(format!("{} = {v} is outside its bounds [{}, {}] ({})", u.name, u.lo, u.hi, u.why));
+            }
+            x.push(v);
+        }
+        if let Some(extra) = vals.keys().find(|k| !UNKNOWNS.iter().any(|u| u.name == k.as_str())) {
+            return Err(format!("`{extra}` is not a calibration unknown (known: {})", UNKNOWNS.iter().map(|u| u.name).collect::<Vec<_>>().join(", ")));
+        }
+        let alone = t.get("alone").and_then(|v| v.as_table()).map(|a| a.iter().filter_map(|(k, v)| v.as_float().map(|r| (k.clone(), r))).collect()).unwrap_or_default();
+        Ok(Calibration {
+            command: meta.get("command").and_then(|v| v.as_str()).unwrap_or("harness reproduce --calibrate").to_string(),
+            seed: int("seed") as u64,
+            starts: int("starts") as usize,
+            evaluations: int("evaluations") as usize,
+            x,
+            alone,
+        })
+    }
+
+    /// The file text; `summary` lines become the header comment.
+    pub fn to_toml(&self, summary: &str) -> String {
+        let mut s = String::from("# Joint calibration written by `harness reproduce --calibrate`; do not edit by hand.\n# Applied on top of the frequency identification in 4cyl.toml / 6cyl.toml by fmu_ride::params::DataFile::load.\n");
+        for line in summary.lines() {
+            let _ = writeln!(s, "# {line}");
+        }
+        let _ = writeln!(s, "[calibration]\ncommand = \"{}\"\nseed = {}\nstarts = {}\nevaluations = {}\n\n[values]", self.command, self.seed, self.starts, self.evaluations);
+        for (u, x) in UNKNOWNS.iter().zip(&self.x) {
+            let _ = writeln!(s, "{} = {{ value = {x:?}, lo = {}, hi = {}, at_bound = {}, why = \"{}\" }}", u.name, u.lo, u.hi, at_bound(u, *x), u.why);
+        }
+        let _ = writeln!(s, "\n# Best rms ln(ours/thesis) of each table fitted alone from the joint optimum.\n[alone]");
+        for (id, r) in &self.alone {
+            let _ = writeln!(s, "\"{id}\" = {r:.5}");
+        }
+        s
+    }
+
+    /// Provenance text of a value this calibration set.
+    pub fn source(&self, what: &str) -> String {
+        format!("calibrated by `{}` (seed {}, {} starts): joint fit of Tables 4-2..4-5, 5-1, 5-2, 5-3, 5-5, 5-6 within physical bounds, data/calibration.toml; {what}", self.command, self.seed, self.starts)
+    }
+}
