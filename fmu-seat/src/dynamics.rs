@@ -84,11 +84,14 @@ pub struct Seat {
 struct ExactStep {
     h: f64,
     rows: [[f64; 6]; 4],
+    /// A step length seen once: the exponential (a few microseconds) is computed when it comes
+    /// again, so a master that varies its step every time keeps the integrator's cost.
+    seen: f64,
 }
 
 impl Default for ExactStep {
     fn default() -> Self {
-        ExactStep { h: f64::NAN, rows: [[0.0; 6]; 4] }
+        ExactStep { h: f64::NAN, rows: [[0.0; 6]; 4], seen: f64::NAN }
     }
 }
 
@@ -160,9 +163,14 @@ impl Seat {
     }
 
     /// The exact step for `h` (reused for steps that differ from the last by the rounding of a
-    /// master's communication time, `slack` absolute).
-    fn exact_rows(&mut self, h: f64, slack: f64) -> [[f64; 6]; 4] {
-        if !((self.exact.h - h).abs() <= 1e-12 * h + slack) {
+    /// master's communication time, `slack` absolute); None for a step length not seen before.
+    fn exact_rows(&mut self, h: f64, slack: f64) -> Option<[[f64; 6]; 4]> {
+        let same = |a: f64| (a - h).abs() <= 1e-12 * h + slack;
+        if !same(self.exact.h) {
+            if !same(self.exact.seen) {
+                self.exact.seen = h;
+                return None;
+            }
             let p = &self.p;
             let mut a = [[0.0; 6]; 6];
             // z_s' = v_s, z_h' = v_h, z_c' = v_c.
@@ -179,9 +187,9 @@ impl Seat {
                 a[1] = [(-p.k_h - p.k_s) / p.m_s, (-p.c_h - p.c_s) / p.m_s, p.k_h / p.m_s, p.c_h / p.m_s, p.k_s / p.m_s, p.c_s / p.m_s];
             }
             let e = expm6(&a.map(|r| r.map(|x| x * h)));
-            self.exact = ExactStep { h, rows: [e[0], e[1], e[2], e[3]] };
+            self.exact = ExactStep { h, rows: [e[0], e[1], e[2], e[3]], seen: h };
         }
-        self.exact.rows
+        Some(self.exact.rows)
     }
 
     fn cushion_only(&self) -> bool {
@@ -339,10 +347,9 @@ impl Seat {
         } else if self.friction == Friction::Slip(0) && self.p.f_s > 0.0 {
             self.settle_friction(start);
         }
-        if let Some((z, v)) = base.linear() {
-            if self.smooth_linear(&self.y, z) {
-                // Masters stepping t_n = n h pass t_n+1 - t_n, which differs from h by a few ulp of t.
-                let rows = self.exact_rows(h, 8.0 * f64::EPSILON * (time.abs() + h));
+        if let Some((z, v)) = base.linear().filter(|&(z, _)| self.smooth_linear(&self.y, z)) {
+            // Masters stepping t_n = n h pass t_n+1 - t_n, which differs from h by a few ulp of t.
+            if let Some(rows) = self.exact_rows(h, 8.0 * f64::EPSILON * (time.abs() + h)) {
                 let y0 = [self.y[0], self.y[1], self.y[2], self.y[3], z, v];
                 let y1: State = rows.map(|r| r.iter().zip(&y0).map(|(a, b)| a * b).sum());
                 // Off the stops at the end too (else the DP path below locates the contact).

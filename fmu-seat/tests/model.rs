@@ -239,7 +239,9 @@ fn exact_smooth_step_equals_the_integrator() {
         }
         assert!(peak > 1e-3, "the case must move the seat ({peak} m)");
         assert_eq!(contact, delta_s < 0.01, "configuration {configuration}, delta_s {delta_s}: stop contact {contact}");
-        // Measured: 1e-13 (cushion), 2e-12 and 4e-12 m on peaks of 0.08-0.1 m.
+        // Measured: 1e-13 (cushion), 2e-12 and 4e-12 m on peaks of 0.08-0.1 m; not 0: the
+        // exact path ran.
+        assert!(worst > 0.0, "configuration {configuration}: the two paths gave the same bits (exact path not taken?)");
         assert!(worst < 1e-9 * peak, "configuration {configuration}, delta_s {delta_s}: largest difference {worst} vs peak {peak}");
     }
 }
