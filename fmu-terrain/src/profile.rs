@@ -83,8 +83,7 @@ pub struct RandomProfile {
     pub seed: u64,
     dx: f64,
     /// Per grid point: z (re) and the slope times dx (im, what the Hermite interpolant uses),
-    /// side by side so that a cell's four numbers are two adjacent entries. The transform's own
-    /// buffer: no second 16 MB table to allocate and fill.
+    /// side by side so that a cell's four numbers are two adjacent entries.
     table: Vec<Complex<f64>>,
 }
 
@@ -95,8 +94,17 @@ impl RandomProfile {
         let dx = band.length / n as f64;
         // z = Re sum A_k e^{i 2 pi k j / N} (A_k = a_k e^{i phi_k}) and dz/dx (B_k = A_k i 2 pi n_k)
         // are real: with each coefficient split half at k, half conjugated at N - k, the inverse
-        // FFT of (A + i B) gives z + i dz/dx, both from one transform (k_max < N / 2).
-        let mut spec = vec![Complex::new(0.0, 0.0); n];
+        // transform of X = (A + i B) gives z + i dz/dx, both at once (k_max < N / 2).
+        //
+        // The N-point transform as P = 8 of N / 8 points, one per residue r of j mod P:
+        // x[P m + r] = sum_q Y_r[q] e^{i 2 pi m q / (N / P)} with Y_r[q] = sum over k = q mod N / P
+        // of X[k] w^{r k}, w = e^{i 2 pi / N}. Only the 2 (k_max - k_min + 1) non-zero X enter,
+        // so this needs k_max twiddle factors instead of the planner's ~N for one N-point plan,
+        // and transforms that fit the cache.
+        const P: usize = 8;
+        let m = n / P;
+        let mut y = vec![Complex::new(0.0, 0.0); n];
+        let i = Complex::new(0.0, 1.0);
         for (k, phi) in Self::phases(seed, band.k_max()).into_iter().enumerate().map(|(i, p)| (i + 1, p)) {
             if k < band.k_min() {
                 continue;
@@ -105,13 +113,23 @@ impl RandomProfile {
             let a = (2.0 * spectrum.density(nk) / band.length).sqrt();
             let ak = Complex::from_polar(a, phi);
             let bk = ak * Complex::new(0.0, 2.0 * PI * nk);
-            let i = Complex::new(0.0, 1.0);
-            spec[k] = 0.5 * (ak + i * bk);
-            spec[n - k] = 0.5 * (ak.conj() + i * bk.conj());
+            let (up, down) = (0.5 * (ak + i * bk), 0.5 * (ak.conj() + i * bk.conj()));
+            let wk = Complex::from_polar(1.0, 2.0 * PI * k as f64 / n as f64);
+            // w^{r (N - k)} = conj(w^{r k}).
+            let mut wr = Complex::new(1.0, 0.0);
+            for r in 0..P {
+                y[r * m + k % m] += up * wr;
+                y[r * m + (n - k) % m] += down * wr.conj();
+                wr *= wk;
+            }
         }
-        FftPlanner::<f64>::new().plan_fft_inverse(n).process(&mut spec);
-        for c in &mut spec {
-            c.im *= dx;
+        // One plan, applied to each of the P blocks of m.
+        FftPlanner::<f64>::new().plan_fft_inverse(m).process(&mut y);
+        let mut spec = vec![Complex::new(0.0, 0.0); n];
+        for (r, block) in y.chunks_exact(m).enumerate() {
+            for (q, v) in block.iter().enumerate() {
+                spec[P * q + r] = Complex::new(v.re, v.im * dx);
+            }
         }
         Ok(RandomProfile { spectrum, band, seed, dx, table: spec })
     }
