@@ -547,8 +547,7 @@ pub fn report(cmd: &str, fits: &[(Machine, DataFile, GroupBest)], samples: usize
                 (lo2[k], hi2[k]) = (lo2[k].min(m.f_n), hi2[k].max(m.f_n));
             }
         }
-        let bounce = ((p.k_d_z + p.k_t_z) / (p.m_b + p.m_e + p.m_c)).sqrt() / (2.0 * PI);
-        let _ = writeln!(s, "### 2-DOF (Eqs 2.1-2.4)\n\nSection 4.4: modes near {} and {} Hz. Ours: {:.3} Hz (zeta {:.3}) and {:.3} Hz (zeta {:.3}), deviations {:+.1}% and {:+.1}%. Over the identified parameters' bounds the two modes range over {:.2}-{:.2} Hz and {:.2}-{:.2} Hz: they are set by Table 4-1 (uncoupled bounce sqrt((k_d + k_t)/(m_b + m_e + m_c))/2pi = {bounce:.2} Hz from printed values alone), so a deviation here is the printed data's, not the identification's.\n", t.two_dof[0], t.two_dof[1], m2[0].f_n, m2[0].zeta, m2[1].f_n, m2[1].zeta, 100.0 * (m2[0].f_n / t.two_dof[0] - 1.0), 100.0 * (m2[1].f_n / t.two_dof[1] - 1.0), lo2[0], hi2[0], lo2[1], hi2[1]);
+        let _ = writeln!(s, "### 2-DOF (Eqs 2.1-2.4)\n\nSection 4.4: modes near {} and {} Hz. Ours: {:.3} Hz (zeta {:.3}) and {:.3} Hz (zeta {:.3}), deviations {:+.1}% and {:+.1}%. Over the identified parameters' bounds the two modes range over {:.2}-{:.2} Hz and {:.2}-{:.2} Hz: the identified parameters barely move them (they only shift the lumped body's c.g. and inertia); masses, inertias, support stiffnesses and positions are Table 4-1's, so a deviation here is the printed data's, not the identification's.\n", t.two_dof[0], t.two_dof[1], m2[0].f_n, m2[0].zeta, m2[1].f_n, m2[1].zeta, 100.0 * (m2[0].f_n / t.two_dof[0] - 1.0), 100.0 * (m2[1].f_n / t.two_dof[1] - 1.0), lo2[0], hi2[0], lo2[1], hi2[1]);
 
         let k_h_printed = data.seat.get("k_h_printed").map(|e| e.value).ok_or("seat entry k_h_printed (Table 4-1) missing")?;
         s += &rms_table(*machine, &p, &sl, k_h_printed)?;
