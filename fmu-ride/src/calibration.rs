@@ -180,6 +180,6 @@ impl Calibration {
 
     /// Provenance text of a value this calibration set.
     pub fn source(&self, what: &str) -> String {
-        format!("calibrated by `{}` (seed {}, {} starts): joint fit of Tables 4-2..4-5, 5-1, 5-2, 5-3, 5-5, 5-6 within physical bounds, data/calibration.toml; {what}", self.command, self.seed, self.starts)
+        format!("calibrated by `{}` (seed {}, {} starts): joint fit of Tables 4-2..4-5, 5-1..5-6 within physical bounds, data/calibration.toml; {what}", self.command, self.seed, self.starts)
     }
 }
