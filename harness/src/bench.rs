@@ -1036,8 +1036,13 @@ fn sweep(t: &mut Table) -> Result<()> {
         });
         Ok((t0.elapsed().as_secs_f64(), r?))
     };
-    let (t1, r1) = time_on(1)?;
-    let (tn, rn) = time_on(cores)?;
+    // Best of 3 each, alternating (a 0.5-2 s run on this shared machine varies by 30%).
+    let (mut t1, mut tn, mut r1, mut rn) = (f64::INFINITY, f64::INFINITY, vec![], vec![]);
+    for _ in 0..3 {
+        let (a, ra) = time_on(1)?;
+        let (b, rb) = time_on(cores)?;
+        (t1, tn, r1, rn) = (t1.min(a), tn.min(b), ra, rb);
+    }
     if r1 != rn {
         return Err(Error::Other("sweep: results depend on the number of threads".into()));
     }
@@ -1058,7 +1063,10 @@ fn sweep(t: &mut Table) -> Result<()> {
         r?;
         Ok(t0.elapsed().as_secs_f64())
     };
-    let (c1, cn) = (mono(1)?, mono(cores)?);
+    let (mut c1, mut cn) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..3 {
+        (c1, cn) = (c1.min(mono(1)?), cn.min(mono(cores)?));
+    }
     t.row(
         &format!("control: {jobs} monolithic runs (no FMI, no files), 1 vs {cores} cores"),
         format!("{} vs {}", secs(c1), secs(cn)),
