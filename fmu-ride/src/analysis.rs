@@ -112,7 +112,7 @@ pub fn chassis_sensors(p: &RideParams, m: &LinearModel) -> Vec<Sensor> {
 /// the final coordinates: `thesis.z_b`/`thesis.x_b` (body IMU), `thesis.z_c`/`thesis.x_c`
 /// (platform IMU), `thesis.x_h` (seat pad, fore-aft: the seat models are vertical only, so the
 /// pad moves fore-aft with the platform at its height).
-fn thesis_sensors(m: &LinearModel, l: &SensorLayout) -> Vec<Sensor> {
+pub fn thesis_sensors(m: &LinearModel, l: &SensorLayout) -> Vec<Sensor> {
     let (fx, fy) = m.floor_point;
     vec![
         Sensor { name: "thesis.z_b", row: m.point_row(Body::Body, l.body.0, l.body.1, Dir::Z) },

@@ -47,7 +47,7 @@ fn value(x: &[f64], name: &str) -> f64 {
 
 /// Where the thesis's sensors sit (section 3.2.3; Eq 4.16's R_sens), which it does not print:
 /// offsets (forward, up) from the body and cab c.g. and the seat pad's height above the floor.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SensorLayout {
     pub body: (f64, f64),
     pub platform: (f64, f64),

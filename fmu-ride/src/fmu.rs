@@ -8,7 +8,7 @@
 //! blocks of the matrix exponential of the augmented matrix [[A, B, 0], [0, 0, I], [0, 0, 0]] h,
 //! recomputed only when the step size changes.
 
-use crate::analysis::chassis_sensors;
+use crate::analysis::{SensorLayout, chassis_sensors, thesis_sensors};
 use crate::assembly::{LinearModel, Variant};
 use crate::params::{Machine, PARAMS, RideParams};
 use fmi2_slave::{Model, StepError, Variable};
@@ -21,7 +21,7 @@ pub const NU: usize = 10;
 pub const INPUTS: [&str; NU] = ["drum.z", "rear.z", "drum.x", "rear.x", "drum.v", "rear.v", "drum.vx", "rear.vx", "seat.force", "engine.moment"];
 
 /// Reported points (sensor name in [`chassis_sensors`], FMU prefix).
-const POINTS: [(&str, &str); 14] = [
+const POINTS: [(&str, &str); 19] = [
     ("ff.z", "ff.z"),
     ("ff.x", "ff.x"),
     ("axle.z", "axle.z"),
@@ -36,6 +36,11 @@ const POINTS: [(&str, &str); 14] = [
     ("cab.phi", "cab.phi"),
     ("floor.z", "floor.z"),
     ("floor.x", "floor.x"),
+    ("thesis.z_b", "sensor.body.z"),
+    ("thesis.x_b", "sensor.body.x"),
+    ("thesis.z_c", "sensor.platform.z"),
+    ("thesis.x_c", "sensor.platform.x"),
+    ("thesis.x_h", "sensor.pad.x"),
 ];
 /// Outputs: d, v, a per point, then drum_mount.force. Index = 3 * point + {0, 1, 2}.
 pub const NOUT: usize = 3 * POINTS.len() + 1;
@@ -95,6 +100,8 @@ pub struct RideFmu {
     /// State {q, q'} about static equilibrium.
     pub x: Vec<f64>,
     pub d: Derived,
+    /// Where the thesis's sensors sit (the `sensor.*` outputs).
+    pub layout: SensorLayout,
     scratch: Vec<f64>,
 }
 
@@ -103,7 +110,7 @@ impl Default for RideFmu {
         let machine = Machine::SixCyl;
         let p = RideParams::for_machine(machine).expect("the embedded data files are valid (tested)");
         let seat_floor_mass = crate::analysis::SeatLinear::for_machine(machine).expect("the embedded data files are valid (tested)").m_s;
-        RideFmu { machine: machine.cylinders(), seat_floor_mass, dof: 12, input_hold: 2, prev_rates: None, g: 9.81, p, overrides: vec![None; PARAMS.len()], u: [0.0; NU], uh: [0.0; NU], x: Vec::new(), d: Derived::default(), scratch: Vec::new() }
+        RideFmu { machine: machine.cylinders(), seat_floor_mass, dof: 12, input_hold: 2, prev_rates: None, g: 9.81, p, overrides: vec![None; PARAMS.len()], u: [0.0; NU], uh: [0.0; NU], x: Vec::new(), d: Derived::default(), layout: SensorLayout::committed().expect("the embedded calibration is valid (tested)"), scratch: Vec::new() }
     }
 }
 
@@ -274,7 +281,8 @@ impl RideFmu {
         b.view_mut((n, 0), (n, NU)).copy_from(&(&minv * &bin));
 
         // Outputs: displacement row r on q: d = r q, v = r q', a = r (A x + B u)_lower.
-        let sensors = chassis_sensors(&self.p, &lm);
+        let mut sensors = chassis_sensors(&self.p, &lm);
+        sensors.extend(thesis_sensors(&lm, &self.layout));
         let mut cy = DMatrix::zeros(NOUT, 2 * n);
         let mut dy = DMatrix::zeros(NOUT, NU);
         let acc_x = a.view((n, 0), (n, 2 * n)).into_owned();
@@ -384,7 +392,7 @@ impl Model for RideFmu {
     const DEFAULT_STEP: f64 = 1e-3;
     const DEFAULT_STOP: f64 = 10.0;
     // 2: the discretisation is stored as one column-major step matrix.
-    const STATE_VERSION: u32 = 2;
+    const STATE_VERSION: u32 = 3;
 
     fn variables() -> Vec<Variable<Self>> {
         type V = Variable<RideFmu>;
@@ -393,6 +401,11 @@ impl Model for RideFmu {
             V::integer_parameter("dof", "Model variant: 2 (Eqs 2.1-2.4), 7 (Eqs 2.5-2.7) or 12 (Eqs 2.10-2.18); the seat DOFs are the seat FMU's", |m| m.dof, |m, n| m.dof = n).range(2.0, 12.0),
             V::integer_parameter("input_hold", "Input hold between communication points: 0 zero-order; 1 the elevations move on with the supplied rates; 2 (default) in addition the rates move on with their slope from the last two communication points", |m| m.input_hold, |m, n| m.input_hold = n).range(0.0, 2.0),
             V::parameter("g", "Gravity, for the static loads", |m| m.g, |m, x| m.g = x).unit("m/s2").range(0.0, 100.0),
+            V::parameter("sensor.body.x_offset", "Body IMU ahead of the body c.g. (section 3.2.3, calibrated; the sensor.body.* outputs)", |m| m.layout.body.0, |m, x| m.layout.body.0 = x).unit("m").range(-5.0, 5.0),
+            V::parameter("sensor.body.z_offset", "Body IMU above the body c.g. (calibrated)", |m| m.layout.body.1, |m, x| m.layout.body.1 = x).unit("m").range(-5.0, 5.0),
+            V::parameter("sensor.platform.x_offset", "Platform IMU ahead of the operator-station c.g. (calibrated; the sensor.platform.* outputs)", |m| m.layout.platform.0, |m, x| m.layout.platform.0 = x).unit("m").range(-5.0, 5.0),
+            V::parameter("sensor.platform.z_offset", "Platform IMU above the operator-station c.g. (calibrated)", |m| m.layout.platform.1, |m, x| m.layout.platform.1 = x).unit("m").range(-5.0, 5.0),
+            V::parameter("sensor.pad_height", "Seat-pad accelerometer above the floor at the seat point (calibrated; the sensor.pad.x outputs)", |m| m.layout.pad_height, |m, x| m.layout.pad_height = x).unit("m").range(0.0, 2.0),
             V::parameter("seat.floor_mass", "Mass carried rigidly at the seat point: the seat frame m_s of a cushion-only seat (start: Table 4-1 m_s, the test vehicles); set 0 when the seat FMU has a suspension and models m_s itself", |m| m.seat_floor_mass, |m, x| m.seat_floor_mass = x).unit("kg").range(0.0, 1000.0),
         ];
         let acc = param_vars!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48);
@@ -432,7 +445,7 @@ impl Model for RideFmu {
             debug_assert_eq!(*name, INPUTS[i]);
             v.push(V::input(name, desc, inputs[i].0, inputs[i].1).unit(unit));
         }
-        let outs = out_fns!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42);
+        let outs = out_fns!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57);
         assert_eq!(outs.len(), NOUT, "one getter per output");
         for (pi, (_, prefix)) in POINTS.iter().enumerate() {
             let (names, descs) = output_names(pi);
@@ -522,7 +535,7 @@ impl Model for RideFmu {
 
 /// Output names and descriptions of point `pi` (d, v, a).
 fn output_names(pi: usize) -> ([&'static str; 3], [&'static str; 3]) {
-    const N: [[&str; 3]; 14] = [
+    const N: [[&str; 3]; 19] = [
         ["ff.z.d", "ff.z.v", "ff.z.a"],
         ["ff.x.d", "ff.x.v", "ff.x.a"],
         ["axle.z.d", "axle.z.v", "axle.z.a"],
@@ -537,8 +550,13 @@ fn output_names(pi: usize) -> ([&'static str; 3], [&'static str; 3]) {
         ["cab.phi.d", "cab.phi.v", "cab.phi.a"],
         ["floor.z", "floor.v", "floor.z.a"],
         ["floor.x.d", "floor.x.v", "floor.x.a"],
+        ["sensor.body.z.d", "sensor.body.z.v", "sensor.body.z.a"],
+        ["sensor.body.x.d", "sensor.body.x.v", "sensor.body.x.a"],
+        ["sensor.platform.z.d", "sensor.platform.z.v", "sensor.platform.z.a"],
+        ["sensor.platform.x.d", "sensor.platform.x.v", "sensor.platform.x.a"],
+        ["sensor.pad.x.d", "sensor.pad.x.v", "sensor.pad.x.a"],
     ];
-    const D: [[&str; 3]; 14] = [
+    const D: [[&str; 3]; 19] = [
         ["Front frame at the drum axis, vertical (z_ff)", "Front frame vertical velocity", "Front frame vertical acceleration"],
         ["Front frame at the drum axis, fore-aft (x_ff, forward positive)", "Front frame fore-aft velocity", "Front frame fore-aft acceleration"],
         ["Rear frame over the axle, vertical (z_a)", "Frame over the axle vertical velocity", "Frame over the axle vertical acceleration"],
@@ -553,6 +571,11 @@ fn output_names(pi: usize) -> ([&'static str; 3], [&'static str; 3]) {
         ["Operator station pitch (phi_c)", "Operator station pitch rate", "Operator station pitch acceleration"],
         ["Operator-station floor at the seat point, vertical: the seat port (seat FMU floor.z)", "Floor vertical velocity at the seat point (seat FMU floor.v)", "Floor vertical acceleration at the seat point"],
         ["Operator-station floor at the seat point, fore-aft", "Floor fore-aft velocity", "Floor fore-aft acceleration"],
+        ["Thesis body IMU, vertical (z_b of Tables 4-4/4-5; at sensor.body.*_offset)", "Body IMU vertical velocity", "Body IMU vertical acceleration"],
+        ["Thesis body IMU, fore-aft (x_b of Tables 4-4/4-5)", "Body IMU fore-aft velocity", "Body IMU fore-aft acceleration"],
+        ["Thesis platform IMU, vertical (z_c of Tables 4-4/4-5; at sensor.platform.*_offset)", "Platform IMU vertical velocity", "Platform IMU vertical acceleration"],
+        ["Thesis platform IMU, fore-aft (x_c of Tables 4-4/4-5)", "Platform IMU fore-aft velocity", "Platform IMU fore-aft acceleration"],
+        ["Thesis seat-pad accelerometer, fore-aft (x_h of Tables 4-4/4-5: the seat models are vertical only, so the pad moves with the platform at sensor.pad_height)", "Seat pad fore-aft velocity", "Seat pad fore-aft acceleration"],
     ];
     (N[pi], D[pi])
 }

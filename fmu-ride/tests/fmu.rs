@@ -58,12 +58,13 @@ fn sine_response_equals_the_frf_in_amplitude_and_phase() {
         let p = fmu.p.clone();
         let wheelbase = p.l_d + p.l_t;
         let tau = wheelbase / speed;
-        let veh = Vehicle::assemble(&p, Variant::from_dof(dof).unwrap(), None).unwrap();
+        // The thesis's sensors where the FMU places them (its sensor.* parameters).
+        let veh = Vehicle::assemble(&p, Variant::from_dof(dof).unwrap(), None).unwrap().with_sensor_layout(&fmu.layout);
         for f in [1.3, 4.5, 9.0] {
             let w = 2.0 * PI * f;
             let mut fmu = new();
             fmu.initialize(0.0).unwrap();
-            let outs = ["body.z.a", "cab.phi.a", "floor.z", "ff.x.a", "drum_mount.force"];
+            let outs = ["body.z.a", "cab.phi.a", "floor.z", "ff.x.a", "drum_mount.force", "sensor.body.z.a", "sensor.pad.x.a"];
             let mut rec: Vec<Vec<f64>> = vec![Vec::new(); outs.len()];
             let mut ts = Vec::new();
             // 40 s: the slowest mode (zeta ~0.04 at 1.6 Hz) has decayed by e^-16 after 40 s - 10 s.
@@ -92,6 +93,8 @@ fn sine_response_equals_the_frf_in_amplitude_and_phase() {
                 veh.sensor_frf_travel("floor.z", w, wheelbase, speed).unwrap() * amp,
                 jw * jw * veh.sensor_frf_travel("ff.x", w, wheelbase, speed).unwrap() * amp,
                 (Complex::new(drum.k, w * drum.c)) * (veh.sensor_frf_travel("ff.z", w, wheelbase, speed).unwrap() - 1.0) * amp,
+                jw * jw * veh.sensor_frf_travel("thesis.z_b", w, wheelbase, speed).unwrap() * amp,
+                jw * jw * veh.sensor_frf_travel("thesis.x_h", w, wheelbase, speed).unwrap() * amp,
             ];
             for (i, o) in outs.iter().enumerate() {
                 let got = fit_sine(&ts, &rec[i], w);
