@@ -125,13 +125,9 @@ impl RandomProfile {
         }
         // One plan, applied to each of the P blocks of m.
         FftPlanner::<f64>::new().plan_fft_inverse(m).process(&mut y);
-        let mut spec = vec![Complex::new(0.0, 0.0); n];
-        for (r, block) in y.chunks_exact(m).enumerate() {
-            for (q, v) in block.iter().enumerate() {
-                spec[P * q + r] = Complex::new(v.re, v.im * dx);
-            }
-        }
-        Ok(RandomProfile { spectrum, band, seed, dx, table: spec })
+        // Written in grid order (x[P q + r] = block r at q), so the table is filled once.
+        let table = (0..n).map(|j| y[(j % P) * m + j / P]).map(|v| Complex::new(v.re, v.im * dx)).collect();
+        Ok(RandomProfile { spectrum, band, seed, dx, table })
     }
 
     /// The phases phi_1..phi_kmax of the seed.
