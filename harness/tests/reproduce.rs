@@ -55,6 +55,15 @@ fn report_is_written_and_the_drum_suspension_statement_is_evaluated() {
 fn the_adopted_set_is_the_committed_calibration_on_the_identification_and_fits_better() {
     let base = Inputs::identified(Thesis::load(&reproduce::repo_root()).unwrap()).unwrap();
     let fit = reproduce::calibrate::score(&base, fmu_ride::calibration::Calibration::committed().unwrap()).unwrap();
+    // The fit's first start is the identification, every unknown known by name.
+    let x0 = reproduce::calibrate::identified_point(&base);
+    assert!(x0.iter().all(|v| v.is_finite()), "{x0:?}");
+    // It is the 6cyl identification (one set serves both machines): every 6cyl table is the identification's.
+    let (at_x0, ident) = (reproduce::calibrate::target_tables(&base.calibrated(&x0)).unwrap(), reproduce::calibrate::target_tables(&base).unwrap());
+    for (a, b) in at_x0.iter().zip(&ident).filter(|(a, _)| a.id != "4-2" && a.id != "4-4") {
+        let rms = |t: &reproduce::tables::Table| t.rms_log().unwrap();
+        assert!((rms(a) - rms(b)).abs() < 1e-12, "Table {}: {} vs {}", a.id, rms(a), rms(b));
+    }
     // What the tables use is what the FMUs start with (fmu-ride's adopted data).
     let inp = inputs();
     for m in Machine::all() {

@@ -28,16 +28,37 @@ const MODE_PENALTY_FROM: f64 = 0.025;
 const MODE_WEIGHT: f64 = 1000.0;
 
 /// The identified point in the unknowns' coordinates (clamped to the bounds): sensors at the
-/// c.g., levels nominal, mount damping the identification's assumption.
+/// c.g., levels nominal, mount damping the identification's assumption. NaN for an unknown this
+/// does not know (a test keeps it complete).
 pub fn identified_point(base: &Inputs) -> Vec<f64> {
-    let p = &base.p6;
-    let s = &base.s6;
+    let (p, s) = (&base.p6, &base.s6);
     let l = fmu_ride::calibration::SensorLayout::default();
-    let f_h = (s.k_h / s.m_h).sqrt() / (2.0 * std::f64::consts::PI);
-    let zeta_h = s.c_h / (2.0 * (s.k_h * s.m_h).sqrt());
-    let z = fmu_ride::identify::ZETA_RUBBER;
-    let vals = [z, z, f_h, zeta_h, p.k_d_x / p.k_d_z, p.k_t_x / p.k_t_z, p.k_ef_x / p.k_ef_z, p.k_cf_x / p.k_cf_z, 1.0, p.l_cf, p.l_cr, p.h_cm, p.h_c - p.h_cm, l.body.0, l.body.1, l.platform.0, l.platform.1, l.pad_height, 1.0, 1.0, 1.0];
-    vals.iter().zip(&UNKNOWNS).map(|(v, u)| v.clamp(u.lo, u.hi)).collect()
+    UNKNOWNS
+        .iter()
+        .map(|u| {
+            let v = match u.name {
+                "zeta_cab" | "zeta_eng" => fmu_ride::identify::ZETA_RUBBER,
+                "f_h" => (s.k_h / s.m_h).sqrt() / (2.0 * std::f64::consts::PI),
+                "zeta_h" => s.c_h / (2.0 * (s.k_h * s.m_h).sqrt()),
+                "kx_d" => p.k_d_x / p.k_d_z,
+                "kx_t" => p.k_t_x / p.k_t_z,
+                "kx_e" => p.k_ef_x / p.k_ef_z,
+                "kx_c" => p.k_cf_x / p.k_cf_z,
+                "l_cf" => p.l_cf,
+                "l_cr" => p.l_cr,
+                "h_cm" => p.h_cm,
+                "hm_c" => p.h_c - p.h_cm,
+                "body_x" => l.body.0,
+                "body_z" => l.body.1,
+                "platform_x" => l.platform.0,
+                "platform_z" => l.platform.1,
+                "pad_height" => l.pad_height,
+                "zeta_x" | "road" | "track4" | "track6" => 1.0,
+                _ => f64::NAN,
+            };
+            v.clamp(u.lo, u.hi)
+        })
+        .collect()
 }
 
 /// The tables the calibration fits: the nine of the target, and Table 5-4, the only one that
