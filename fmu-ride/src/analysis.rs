@@ -183,8 +183,8 @@ impl Vehicle {
         self
     }
 
-    /// The committed data set of a machine with its seat (cushion-only unless the data says otherwise).
-    /// The adopted data of a machine, sensors where the calibration placed them.
+    /// The adopted data set of a machine with its seat (cushion-only unless the data says
+    /// otherwise), the thesis's sensors where the calibration placed them.
     pub fn for_machine(machine: Machine, variant: Variant) -> Result<Self, String> {
         let p = RideParams::for_machine(machine)?;
         let s = SeatLinear::for_machine(machine)?;

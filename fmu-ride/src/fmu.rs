@@ -391,7 +391,7 @@ impl Model for RideFmu {
     const DOCUMENTATION: &'static str = include_str!("../DOCUMENTATION.md");
     const DEFAULT_STEP: f64 = 1e-3;
     const DEFAULT_STOP: f64 = 10.0;
-    // 2: the discretisation is stored as one column-major step matrix.
+    // 2: the discretisation is one column-major step matrix; 3: the sensor layout.
     const STATE_VERSION: u32 = 3;
 
     fn variables() -> Vec<Variable<Self>> {

@@ -104,8 +104,8 @@ pub fn objective_of(tables: &[Table]) -> f64 {
                 let dev = (o / r.thesis).ln().abs();
                 let excess = (dev - (1.0 + r.axis.tolerance()).ln()).max(0.0);
                 j += excess * excess;
-                // z_h is free: Table 4-1's cushion, which the rms tables and Table 5-4 support,
-                // cannot give it, and no cushion gives it with z_c (fmu-ride MODAL.md).
+                // z_h is free: the cushion is for the response tables (4-4/4-5 z_h, 5-4) to
+                // decide, and the frequencies contradict Table 4-1's cushion (fmu-ride MODAL.md).
                 if modal && !r.label.ends_with("z_h") {
                     let e = (dev - (1.0 + MODE_PENALTY_FROM).ln()).max(0.0);
                     j += MODE_WEIGHT * e * e;
@@ -191,7 +191,10 @@ fn uniform(state: &mut u64) -> f64 {
 /// A fitted calibration and how it scores.
 pub struct Fit {
     pub calibration: Calibration,
-    /// Objective with the calibration and with the frequency identification alone.
+    /// The fitted tables with the calibration and with the frequency identification alone.
+    pub tables: Vec<Table>,
+    pub identified_tables: Vec<Table>,
+    /// Their objectives.
     pub objective: f64,
     pub identified_objective: f64,
     pub inputs: Inputs,
@@ -200,7 +203,8 @@ pub struct Fit {
 /// Scores a calibration on the identified `base`.
 pub fn score(base: &Inputs, calibration: Calibration) -> Result<Fit, String> {
     let inputs = base.calibrated(&calibration.x);
-    Ok(Fit { objective: objective_of(&target_tables(&inputs)?), identified_objective: objective_of(&target_tables(base)?), inputs, calibration })
+    let (tables, identified_tables) = (target_tables(&inputs)?, target_tables(base)?);
+    Ok(Fit { objective: objective_of(&tables), identified_objective: objective_of(&identified_tables), tables, identified_tables, inputs, calibration })
 }
 
 /// Fits the unknowns on the identified `base`; `starts` includes the identified point.

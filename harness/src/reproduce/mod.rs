@@ -137,8 +137,7 @@ pub fn calibrate(quick: bool) -> Result<String, String> {
     let (starts, evals, seed) = if quick { (2, 400, 2631) } else { (4, 6000, 2631) };
     let cmd = format!("harness reproduce --calibrate{}", if quick { " --quick" } else { "" });
     let fit = calibrate::calibrate(&base, starts, evals, seed, &cmd)?;
-    let t = calibrate::target_tables(&fit.inputs)?;
-    let rms = t.iter().map(|x| format!("{} {}", x.id, x.rms_log().map_or("-".into(), |r| format!("{r:.3}")))).collect::<Vec<_>>().join(", ");
+    let rms = fit.tables.iter().map(|x| format!("{} {}", x.id, x.rms_log().map_or("-".into(), |r| format!("{r:.3}")))).collect::<Vec<_>>().join(", ");
     let summary = format!("Objective {:.5} (frequency identification alone: {:.5}); rms ln(ours/thesis) per table: {rms}.", fit.objective, fit.identified_objective);
     let file = calibration_file();
     std::fs::write(&file, fit.calibration.to_toml(&summary)).map_err(|e| format!("{}: {e}", file.display()))?;
@@ -155,8 +154,7 @@ fn calibration_section(base: &Inputs, fit: &calibrate::Fit, tables: &[Table], su
     let _ = writeln!(md, "Fitted by `{}` ({} starts incl. the identified point, seed {}, {} objective evaluations on a coarser integration grid; the tables are evaluated at full resolution) and committed in `fmu-ride/data/calibration.toml`, which fmu-ride applies on top of its frequency identification: it is the parameter set of the FMUs and of every table in this report. Objective {:.4}; with the frequency identification alone (nominal levels, sensors at the c.g.) {:.4}. One set for both machines (same operator station, mounts, seat and instrumentation, Table 4-1 and section 3.2); Table 5-4 (the seat rows) is fitted too, as the only table that isolates the cushion; the objective holds every natural frequency but z_h within issue 3's {}% band wherever it can (a steep penalty from 2.5%).\n", c.command, c.starts, c.seed, c.evaluations, fit.objective, fit.identified_objective, 100.0 * calibrate::MODE_BAND);
     md += &calibrate::markdown(c, &calibrate::identified_point(base));
     let _ = writeln!(md, "\nTarget (rms ln <= {} in every model table, every cell within tolerance): {}.\n", report::RMS_LOG_TARGET, if met && cells_ok { "**met**" } else { "**not met**; what keeps each cell out is in its reason, and the per-table fits below show which tables cannot reach the target even alone" });
-    let ident = calibrate::target_tables(base)?;
-    let _ = writeln!(md, "With the frequency identification alone (for comparison):\n\n{}", report::summary(&ident));
+    let _ = writeln!(md, "With the frequency identification alone (for comparison):\n\n{}", report::summary(&fit.identified_tables));
     // The cushion contradiction, measured: the same calibration with Table 4-1's printed k_h.
     let printed = base.thesis.f64(&["vehicle", "6cyl", "k_h_z"])?;
     let mut x = c.x.clone();
