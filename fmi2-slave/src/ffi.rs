@@ -8,10 +8,9 @@
 //! There is no global state: everything an instance needs is in its own allocation.
 
 use crate::description;
-use crate::instance::{Call, Instance, Snapshot, State, Status};
+use crate::instance::{Call, Instance, Scalar, Snapshot, State, Status};
 use crate::logging::{Category, Logger};
 use crate::model::Model;
-use crate::variable::{Access, ScalarType};
 use fmi_sys::fmi2::*;
 use std::any::TypeId;
 use std::ffi::{CStr, c_char};
@@ -256,7 +255,7 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe { with_instance::<M>(c, |inst| inst.reset()) }
 }
 
-unsafe fn get<M: Model, T>(c: fmi2Component, vr: *const u32, nvr: usize, value: *mut T, ty: ScalarType, read: impl Fn(&Access<M>, &M) -> Option<T>) -> fmi2Status {
+unsafe fn get<M: Model, T: Scalar, C>(c: fmi2Component, vr: *const u32, nvr: usize, value: *mut C, convert: impl Fn(T) -> C) -> fmi2Status {
     unsafe {
         with_instance::<M>(c, |inst| {
             let vrs = match slice(vr, nvr, "vr", inst) {
@@ -267,12 +266,12 @@ unsafe fn get<M: Model, T>(c: fmi2Component, vr: *const u32, nvr: usize, value: 
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            inst.get_values(vrs, out, ty, read)
+            inst.get_values(vrs, out, convert)
         })
     }
 }
 
-unsafe fn set<M: Model, T: Copy>(c: fmi2Component, vr: *const u32, nvr: usize, value: *const T, ty: ScalarType, as_f64: impl Fn(T) -> f64, write: impl Fn(&Access<M>, &mut M, T)) -> fmi2Status {
+unsafe fn set<M: Model, T: Scalar, C: Copy>(c: fmi2Component, vr: *const u32, nvr: usize, value: *const C, convert: impl Fn(C) -> T) -> fmi2Status {
     unsafe {
         with_instance::<M>(c, |inst| {
             let vrs = match slice(vr, nvr, "vr", inst) {
@@ -283,7 +282,7 @@ unsafe fn set<M: Model, T: Copy>(c: fmi2Component, vr: *const u32, nvr: usize, v
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            inst.set_values(vrs, values, ty, as_f64, write)
+            inst.set_values(vrs, values, convert)
         })
     }
 }
@@ -291,55 +290,37 @@ unsafe fn set<M: Model, T: Copy>(c: fmi2Component, vr: *const u32, nvr: usize, v
 /// # Safety
 /// FMI 2.0 arguments.
 pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const u32, nvr: usize, value: *mut f64) -> fmi2Status {
-    unsafe { get::<M, f64>(c, vr, nvr, value, ScalarType::Real, |a, m| if let Access::Real { get, .. } = a { Some(get(m)) } else { None }) }
+    unsafe { get::<M, f64, f64>(c, vr, nvr, value, |v| v) }
 }
 
 /// # Safety
 /// FMI 2.0 arguments.
 pub unsafe fn get_integer<M: Model>(c: fmi2Component, vr: *const u32, nvr: usize, value: *mut i32) -> fmi2Status {
-    unsafe { get::<M, i32>(c, vr, nvr, value, ScalarType::Integer, |a, m| if let Access::Integer { get, .. } = a { Some(get(m)) } else { None }) }
+    unsafe { get::<M, i32, i32>(c, vr, nvr, value, |v| v) }
 }
 
 /// # Safety
 /// FMI 2.0 arguments.
 pub unsafe fn get_boolean<M: Model>(c: fmi2Component, vr: *const u32, nvr: usize, value: *mut i32) -> fmi2Status {
-    unsafe { get::<M, i32>(c, vr, nvr, value, ScalarType::Boolean, |a, m| if let Access::Boolean { get, .. } = a { Some(get(m) as i32) } else { None }) }
+    unsafe { get::<M, bool, i32>(c, vr, nvr, value, |v| v as i32) }
 }
 
 /// # Safety
 /// FMI 2.0 arguments.
 pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const u32, nvr: usize, value: *const f64) -> fmi2Status {
-    unsafe {
-        set::<M, f64>(c, vr, nvr, value, ScalarType::Real, |v| v, |a, m, v| {
-            if let Access::Real { set: Some(set), .. } = a {
-                set(m, v)
-            }
-        })
-    }
+    unsafe { set::<M, f64, f64>(c, vr, nvr, value, |v| v) }
 }
 
 /// # Safety
 /// FMI 2.0 arguments.
 pub unsafe fn set_integer<M: Model>(c: fmi2Component, vr: *const u32, nvr: usize, value: *const i32) -> fmi2Status {
-    unsafe {
-        set::<M, i32>(c, vr, nvr, value, ScalarType::Integer, |v| v as f64, |a, m, v| {
-            if let Access::Integer { set: Some(set), .. } = a {
-                set(m, v)
-            }
-        })
-    }
+    unsafe { set::<M, i32, i32>(c, vr, nvr, value, |v| v) }
 }
 
 /// # Safety
 /// FMI 2.0 arguments.
 pub unsafe fn set_boolean<M: Model>(c: fmi2Component, vr: *const u32, nvr: usize, value: *const i32) -> fmi2Status {
-    unsafe {
-        set::<M, i32>(c, vr, nvr, value, ScalarType::Boolean, |v| (v != 0) as i32 as f64, |a, m, v| {
-            if let Access::Boolean { set: Some(set), .. } = a {
-                set(m, v != 0)
-            }
-        })
-    }
+    unsafe { set::<M, bool, i32>(c, vr, nvr, value, |v| v != 0) }
 }
 
 /// We declare no String variables: any value reference is unknown.

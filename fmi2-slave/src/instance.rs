@@ -108,6 +108,7 @@ pub struct Snapshot<M> {
 pub struct Instance<M: Model> {
     pub logger: Logger,
     pub variables: Vec<Variable<M>>,
+    dispatch: Dispatch<M>,
     pub state: State,
     pub model: M,
     pub time: f64,
@@ -122,11 +123,115 @@ pub struct Instance<M: Model> {
 /// Result of an FMI call: the status; every non-OK status has been logged already.
 pub type CallResult = Status;
 
+/// Bit of a state in [`Slot::settable`]; only these three states allow fmi2SetXXX at all.
+fn state_bit(state: State) -> u8 {
+    match state {
+        State::Instantiated => 1,
+        State::InitializationMode => 2,
+        State::StepComplete => 4,
+        _ => 0,
+    }
+}
+
+/// Whether the standard allows setting `v` in `state` (the one rule, for the dispatch table
+/// and for the error message).
+fn settable_in<M>(v: &Variable<M>, state: State) -> bool {
+    v.is_settable()
+        && match state {
+            State::Instantiated | State::InitializationMode => v.variability != Variability::Constant,
+            State::StepComplete => v.causality == Causality::Input || (v.causality == Causality::Parameter && v.variability == Variability::Tunable),
+            _ => false,
+        }
+}
+
+/// What get/set need of one value reference on the success path, built once per instance from
+/// the variable table: the accessors, the range as one pair of comparisons (unbounded sides at
+/// +-f64::MAX, so that NaN and infinities fail it too) and the states in which it may be set.
+/// Anything that fails here is reported from the table itself (`Instance::refuse_set`).
+pub struct Slot<M, T> {
+    get: fn(&M) -> T,
+    set: Option<fn(&mut M, T)>,
+    lo: f64,
+    hi: f64,
+    settable: u8,
+}
+
+/// Per type, indexed by value reference; `None` where the reference is of another type.
+pub struct Dispatch<M> {
+    real: Vec<Option<Slot<M, f64>>>,
+    integer: Vec<Option<Slot<M, i32>>>,
+    boolean: Vec<Option<Slot<M, bool>>>,
+}
+
+impl<M> Dispatch<M> {
+    fn new(variables: &[Variable<M>]) -> Self {
+        fn none<S>(n: usize) -> Vec<Option<S>> {
+            (0..n).map(|_| None).collect()
+        }
+        let n = variables.len();
+        let mut d = Dispatch { real: none(n), integer: none(n), boolean: none(n) };
+        for (i, v) in variables.iter().enumerate() {
+            let lo = v.min.map_or(-f64::MAX, |x| x.max(-f64::MAX));
+            let hi = v.max.map_or(f64::MAX, |x| x.min(f64::MAX));
+            let settable = [State::Instantiated, State::InitializationMode, State::StepComplete]
+                .into_iter()
+                .filter(|&s| settable_in(v, s))
+                .fold(0, |bits, s| bits | state_bit(s));
+            match v.access {
+                Access::Real { get, set } => d.real[i] = Some(Slot { get, set, lo, hi, settable }),
+                Access::Integer { get, set } => d.integer[i] = Some(Slot { get, set, lo, hi, settable }),
+                Access::Boolean { get, set } => d.boolean[i] = Some(Slot { get, set, lo, hi, settable }),
+            }
+        }
+        d
+    }
+}
+
+/// The value types of fmi2Get/SetReal, Integer and Boolean.
+pub trait Scalar: Copy + 'static {
+    const TYPE: ScalarType;
+    fn table<M>(d: &Dispatch<M>) -> &[Option<Slot<M, Self>>];
+    /// For the range check (booleans 0/1).
+    fn as_f64(self) -> f64;
+}
+
+impl Scalar for f64 {
+    const TYPE: ScalarType = ScalarType::Real;
+    fn table<M>(d: &Dispatch<M>) -> &[Option<Slot<M, f64>>] {
+        &d.real
+    }
+    fn as_f64(self) -> f64 {
+        self
+    }
+}
+
+impl Scalar for i32 {
+    const TYPE: ScalarType = ScalarType::Integer;
+    fn table<M>(d: &Dispatch<M>) -> &[Option<Slot<M, i32>>] {
+        &d.integer
+    }
+    fn as_f64(self) -> f64 {
+        self as f64
+    }
+}
+
+impl Scalar for bool {
+    const TYPE: ScalarType = ScalarType::Boolean;
+    fn table<M>(d: &Dispatch<M>) -> &[Option<Slot<M, bool>>] {
+        &d.boolean
+    }
+    fn as_f64(self) -> f64 {
+        self as i32 as f64
+    }
+}
+
 impl<M: Model> Instance<M> {
     pub fn new(logger: Logger) -> Self {
+        let variables = M::variables();
         Instance {
             logger,
-            variables: M::variables(),
+            dispatch: Dispatch::new(&variables),
+            variables,
             state: State::Instantiated,
             model: M::default(),
             time: 0.0,
@@ -247,8 +352,8 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// The getters: values are read through the table's accessors.
-    pub fn get_values<T>(&mut self, vrs: &[u32], out: &mut [T], ty: ScalarType, read: impl Fn(&Access<M>, &M) -> Option<T>) -> Status {
+    /// The getters: values are read through the dispatch table's accessors.
+    pub fn get_values<T: Scalar, C>(&mut self, vrs: &[u32], out: &mut [C], convert: impl Fn(T) -> C) -> Status {
         if let Err(s) = self.check_state(Call::Get) {
             return s;
         }
@@ -256,17 +361,23 @@ impl<M: Model> Instance<M> {
         if status != Status::Ok {
             return status;
         }
+        let table = T::table(&self.dispatch);
         for (slot, &vr) in out.iter_mut().zip(vrs) {
-            let variable = match self.variable(vr, ty) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
-            match read(&variable.access, &self.model) {
-                Some(value) => *slot = value,
-                None => return self.error(format!("internal: accessor of '{}' has the wrong type", variable.name)),
+            match table.get(vr as usize) {
+                Some(Some(s)) => *slot = convert((s.get)(&self.model)),
+                _ => return self.refuse_get(vr, T::TYPE),
             }
         }
         Status::Ok
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_get(&self, vr: u32, ty: ScalarType) -> Status {
+        match self.variable(vr, ty) {
+            Err(s) => s,
+            Ok(v) => self.error(format!("internal: accessor of '{}' has the wrong type", v.name)),
+        }
     }
 
     /// Whether the standard allows setting this variable in the current state.
@@ -274,35 +385,51 @@ impl<M: Model> Instance<M> {
         if !v.is_settable() {
             return Err(format!("'{}' ({:?}) cannot be set: only parameters and inputs can", v.name, v.causality));
         }
-        let ok = match self.state {
-            State::Instantiated | State::InitializationMode => v.variability != Variability::Constant,
-            State::StepComplete => v.causality == Causality::Input || (v.causality == Causality::Parameter && v.variability == Variability::Tunable),
-            _ => false,
-        };
-        if ok {
+        if settable_in(v, self.state) {
             Ok(())
         } else {
             Err(format!("'{}' ({:?}, {:?}) cannot be set in state {:?}: fixed parameters only before fmi2ExitInitializationMode", v.name, v.causality, v.variability, self.state))
         }
     }
 
+    /// A value the dispatch table did not pass, judged and reported from the variable table
+    /// (unknown or wrongly typed reference, not settable now, not finite, out of range).
+    /// `None`: acceptable after all (the table's check is only the fast sufficient one).
+    #[cold]
+    #[inline(never)]
+    fn refuse_set(&self, vr: u32, ty: ScalarType, value: f64) -> Option<Status> {
+        let variable = match self.variable(vr, ty) {
+            Ok(v) => v,
+            Err(s) => return Some(s),
+        };
+        match self.settable_now(variable).and_then(|_| variable.check_range(value)) {
+            Err(message) => Some(self.error(message)),
+            Ok(()) => None,
+        }
+    }
+
     /// The setters: every value is checked (type, legality now, finiteness, declared range) before
     /// any is applied, so a refused call leaves the model untouched.
-    pub fn set_values<T: Copy>(&mut self, vrs: &[u32], values: &[T], ty: ScalarType, as_f64: impl Fn(T) -> f64, write: impl Fn(&Access<M>, &mut M, T)) -> Status {
+    pub fn set_values<T: Scalar, C: Copy>(&mut self, vrs: &[u32], values: &[C], convert: impl Fn(C) -> T) -> Status {
         if let Err(s) = self.check_state(Call::Set) {
             return s;
         }
+        let bit = state_bit(self.state);
+        let table = T::table(&self.dispatch);
         for (&vr, &value) in vrs.iter().zip(values) {
-            let variable = match self.variable(vr, ty) {
-                Ok(v) => v,
-                Err(s) => return s,
+            let x = convert(value).as_f64();
+            let ok = match table.get(vr as usize) {
+                Some(Some(s)) => s.set.is_some() && s.settable & bit != 0 && x >= s.lo && x <= s.hi,
+                _ => false,
             };
-            if let Err(message) = self.settable_now(variable).and_then(|_| variable.check_range(as_f64(value))) {
-                return self.error(message);
+            if !ok && let Some(s) = self.refuse_set(vr, T::TYPE, x) {
+                return s;
             }
         }
         for (&vr, &value) in vrs.iter().zip(values) {
-            write(&self.variables[vr as usize].access, &mut self.model, value);
+            if let Some(Some(Slot { set: Some(set), .. })) = table.get(vr as usize) {
+                set(&mut self.model, convert(value));
+            }
         }
         if self.state == State::InitializationMode {
             self.init_dirty = true;
@@ -364,5 +491,122 @@ impl<M: Model> Instance<M> {
         self.last_step_status = snapshot.last_step_status;
         self.model = snapshot.model.clone();
         self.init_dirty = true;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::logging::Logger;
+
+    #[derive(Debug, Clone, Default, Serialize, Deserialize)]
+    struct Probe {
+        k: f64,
+        gain: f64,
+        u: f64,
+        free: f64,
+        n: i32,
+        on: bool,
+        y: f64,
+    }
+
+    impl Model for Probe {
+        const NAME: &'static str = "Probe";
+        const DESCRIPTION: &'static str = "";
+        const DOCUMENTATION: &'static str = "";
+        fn variables() -> Vec<Variable<Self>> {
+            type V = Variable<Probe>;
+            vec![
+                V::parameter("k", "", |m| m.k, |m, v| m.k = v).unit("N/m").range(1.0, 500.0),
+                V::parameter("gain", "", |m| m.gain, |m, v| m.gain = v).tunable().min(f64::NEG_INFINITY),
+                V::input("u", "", |m| m.u, |m, v| m.u = v).range(-1.0, 1.0),
+                V::input("free", "", |m| m.free, |m, v| m.free = v),
+                V::integer_parameter("n", "", |m| m.n, |m, v| m.n = v).range(0.0, 2.0),
+                V::boolean_parameter("on", "", |m| m.on, |m, v| m.on = v),
+                V::output("y", "", |m| m.y),
+            ]
+        }
+        fn initialize(&mut self, _start_time: f64) -> Result<(), String> {
+            self.y = self.u;
+            Ok(())
+        }
+        fn do_step(&mut self, _time: f64, _step: f64) -> Result<(), StepError> {
+            Ok(())
+        }
+    }
+
+    fn in_state(state: State) -> Instance<Probe> {
+        let mut inst = Instance::<Probe>::new(Logger::silent("probe"));
+        inst.state = state;
+        inst
+    }
+
+    /// The dispatch table's fast check accepts exactly what the variable table accepts.
+    #[test]
+    fn fast_check_agrees_with_the_variable_table() {
+        let values = [0.0, 0.5, 1.0, 1.5, 250.0, 500.0, 501.0, -1.0, -2.0, 1e300, -f64::MAX, f64::MAX, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
+        for state in [State::Instantiated, State::InitializationMode, State::StepComplete] {
+            let inst = in_state(state);
+            for (vr, v) in inst.variables.iter().enumerate() {
+                let Access::Real { .. } = v.access else { continue };
+                let slot = inst.dispatch.real[vr].as_ref().expect("a Real slot");
+                assert_eq!(slot.settable & state_bit(state) != 0, settable_in(v, state), "{} in {state:?}", v.name);
+                for &x in &values {
+                    let fast = slot.set.is_some() && slot.settable & state_bit(state) != 0 && x >= slot.lo && x <= slot.hi;
+                    let table = inst.settable_now(v).and_then(|_| v.check_range(x)).is_ok();
+                    assert_eq!(fast, table, "{} = {x} in {state:?}", v.name);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn refusals_name_the_variable_and_leave_the_model_untouched() {
+        let mut inst = in_state(State::InitializationMode);
+        assert_eq!(inst.set_values(&[0, 2], &[10.0, 0.5], |v: f64| v), Status::Ok);
+        assert_eq!((inst.model.k, inst.model.u), (10.0, 0.5));
+        // The second value is refused: neither is applied.
+        for (vr, x) in [(2, 2.0), (2, f64::NAN), (1, f64::NEG_INFINITY), (3, f64::INFINITY)] {
+            assert_eq!(inst.set_values(&[0, vr], &[20.0, x], |v: f64| v), Status::Error);
+            assert_eq!((inst.model.k, inst.model.u, inst.model.gain, inst.model.free), (10.0, 0.5, 0.0, 0.0));
+        }
+        assert_eq!(inst.set_values(&[4], &[3], |v: i32| v), Status::Error);
+        assert_eq!(inst.set_values(&[4], &[2], |v: i32| v), Status::Ok);
+        assert_eq!(inst.set_values(&[5], &[7], |v: i32| v != 0), Status::Ok);
+        assert_eq!((inst.model.n, inst.model.on), (2, true));
+        // Unknown and wrongly typed references, outputs.
+        assert_eq!(inst.set_values(&[99], &[1.0], |v: f64| v), Status::Error);
+        assert_eq!(inst.set_values(&[4], &[1.0], |v: f64| v), Status::Error);
+        assert_eq!(inst.set_values(&[6], &[1.0], |v: f64| v), Status::Error);
+        let mut out = [0.0; 2];
+        assert_eq!(inst.get_values(&[2, 6], &mut out, |v: f64| v), Status::Ok);
+        assert_eq!(out, [0.5, 0.5]);
+        assert_eq!(inst.get_values(&[4], &mut out[..1], |v: f64| v), Status::Error);
+        assert_eq!(inst.get_values(&[7], &mut out[..1], |v: f64| v), Status::Error);
+        let mut b = [0];
+        assert_eq!(inst.get_values(&[5], &mut b, |v: bool| v as i32), Status::Ok);
+        assert_eq!(b, [1]);
+        // After initialisation a fixed parameter is refused, a tunable one and inputs are not.
+        inst.state = State::StepComplete;
+        assert_eq!(inst.set_values(&[0], &[20.0], |v: f64| v), Status::Error);
+        assert_eq!(inst.set_values(&[1, 2, 3], &[-1e300, -1.0, 1e300], |v: f64| v), Status::Ok);
+        assert_eq!(inst.model.k, 10.0);
+    }
+
+    #[test]
+    fn messages_name_the_variable_and_the_range() {
+        let inst = in_state(State::InitializationMode);
+        let text = |vr: u32, ty: ScalarType, x: f64| -> String {
+            let v = match inst.variable(vr, ty) {
+                Ok(v) => v,
+                Err(_) => return "unknown or wrong type".into(),
+            };
+            inst.settable_now(v).and_then(|_| v.check_range(x)).err().unwrap_or_default()
+        };
+        assert_eq!(text(0, ScalarType::Real, 900.0), "k = 900 is outside the allowed range [1, 500] N/m");
+        assert_eq!(text(0, ScalarType::Real, f64::NAN), "k = NaN is not a finite number (allowed range [1, 500])");
+        assert_eq!(text(6, ScalarType::Real, 1.0), "'y' (Output) cannot be set: only parameters and inputs can");
+        assert!(inst.refuse_set(0, ScalarType::Real, 900.0).is_some());
+        assert!(inst.refuse_set(0, ScalarType::Real, 9.0).is_none());
     }
 }
