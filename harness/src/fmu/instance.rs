@@ -63,6 +63,8 @@ impl Instance {
 
     /// OK and Warning pass (the FMU has logged the warning); Discard is returned as such for
     /// the caller to decide; Error and Fatal become errors.
+    #[cold]
+    #[inline(never)]
     fn check(&self, function: &'static str, status: f::fmi2Status) -> Result<f::fmi2Status> {
         match status {
             f::fmi2Status_fmi2OK | f::fmi2Status_fmi2Warning => Ok(status),
@@ -77,25 +79,41 @@ impl Instance {
     }
 
     /// Like `check`, but Discard is an error too (it is only meaningful for fmi2DoStep).
+    /// fmi2OK returns at once; every other status takes the out-of-line path.
+    #[inline(always)]
     fn check_strict(&self, function: &'static str, status: f::fmi2Status) -> Result<()> {
+        if status == f::fmi2Status_fmi2OK { Ok(()) } else { self.check_strict_slow(function, status) }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn check_strict_slow(&self, function: &'static str, status: f::fmi2Status) -> Result<()> {
         if self.check(function, status)? == f::fmi2Status_fmi2Discard {
             return Err(Error::Fmi { instance: self.name.clone(), function, status: "fmi2Discard".into(), log: self.log.take_recent() });
         }
         Ok(())
     }
 
+    #[inline(always)]
     fn alive(&self, function: &'static str) -> Result<()> {
-        if self.fatal.get() {
-            return Err(Error::Fmi { instance: self.name.clone(), function, status: "not called: the instance returned fmi2Fatal before".into(), log: vec![] });
-        }
-        Ok(())
+        if self.fatal.get() { self.dead(function) } else { Ok(()) }
     }
 
+    #[cold]
+    #[inline(never)]
+    fn dead(&self, function: &'static str) -> Result<()> {
+        Err(Error::Fmi { instance: self.name.clone(), function, status: "not called: the instance returned fmi2Fatal before".into(), log: vec![] })
+    }
+
+    #[inline(always)]
     fn same_len(&self, function: &'static str, a: usize, b: usize) -> Result<()> {
-        if a != b {
-            return Err(Error::Other(format!("{}: {function} called with {a} value references but {b} values", self.name)));
-        }
-        Ok(())
+        if a != b { self.length_mismatch(function, a, b) } else { Ok(()) }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn length_mismatch(&self, function: &'static str, a: usize, b: usize) -> Result<()> {
+        Err(Error::Other(format!("{}: {function} called with {a} value references but {b} values", self.name)))
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
@@ -151,6 +169,7 @@ impl Instance {
         self.check_strict("fmi2Reset", s)
     }
 
+    #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
         self.alive("fmi2SetReal")?;
         self.same_len("fmi2SetReal", vrs.len(), values.len())?;
@@ -159,6 +178,7 @@ impl Instance {
         self.check_strict("fmi2SetReal", s)
     }
 
+    #[inline]
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<()> {
         self.alive("fmi2GetReal")?;
         self.same_len("fmi2GetReal", vrs.len(), out.len())?;
@@ -249,10 +269,17 @@ impl Instance {
     }
 
     /// fmi2DoStep with noSetFMUStatePriorToCurrentPoint = true (the harness never rolls back).
+    #[inline]
     pub fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome> {
         self.alive("fmi2DoStep")?;
         // SAFETY: plain values.
         let s = unsafe { (self.fmu.api.do_step)(self.component, time, step, f::fmi2True as i32) };
+        if s == f::fmi2Status_fmi2OK { Ok(StepOutcome::Completed) } else { self.step_status(s) }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn step_status(&self, s: f::fmi2Status) -> Result<StepOutcome> {
         if s == f::fmi2Status_fmi2Pending {
             return Err(Error::Fmi {
                 instance: self.name.clone(),

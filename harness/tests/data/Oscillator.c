@@ -4,7 +4,9 @@
  * as u + der(u) (t - t0) and du + der(du) (t - t0) over the step, otherwise they are held.
  * Outputs: x, v and the force the mass exerts on the base, f = k (x - u) + c (v - du).
  * Integration: classical RK4 with 10 substeps per communication step.
- * -DOMIT_DOSTEP leaves out fmi2DoStep (for the missing-function test). */
+ * -DOMIT_DOSTEP leaves out fmi2DoStep (for the missing-function test).
+ * -DSTATUS_FROM_C: fmi2SetReal and fmi2DoStep return the status whose number is the value of c
+ * (for the importer's status tests; set c to pick what the next calls return). */
 #include <stdlib.h>
 #include <string.h>
 #include "fmi2Functions.h"
@@ -60,7 +62,11 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
         if (vr[i] == VR_U) o->der_u = 0; /* a new value without derivative is held */
         if (vr[i] == VR_DU) o->der_du = 0;
     }
+#ifdef STATUS_FROM_C
+    return (fmi2Status)(int)o->r[VR_C];
+#else
     return fmi2OK;
+#endif
 }
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) { (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK; }
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) { (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK; }
@@ -102,7 +108,11 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noPri
     /* The inputs move on over the step; keep them consistent at the new communication point. */
     o->r[VR_U] += o->der_u * h; o->r[VR_DU] += o->der_du * h;
     outputs(o);
+#ifdef STATUS_FROM_C
+    return (fmi2Status)(int)o->r[VR_C];
+#else
     return fmi2OK;
+#endif
 }
 #endif
 fmi2Status fmi2CancelStep(fmi2Component c) { (void)c; return fmi2Error; }
