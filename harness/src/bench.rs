@@ -386,7 +386,7 @@ impl Monolithic {
         row(&mut rec, self.start, &self.ride.model, &self.seat.model);
         for k in 0..self.steps {
             let t = self.start + k as f64 * self.step;
-            self.terrain.evaluate(t, &mut tv, &mut td);
+            self.terrain.evaluate_values(t, &mut tv);
             // Jacobi: every input from the values at t_k, then both models step.
             let (z, v, f) = (floor_z(&self.ride.model), floor_v(&self.ride.model), force(&self.seat.model));
             for (set, x) in ride_in.iter().zip(tv) {

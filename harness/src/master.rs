@@ -129,6 +129,8 @@ pub struct Master {
     previous: Vec<f64>,
     /// Exact derivatives of signal slots; NaN marks FMU slots (difference quotients instead).
     signal_der: Vec<f64>,
+    /// Some instance receives input derivatives (else the signals' derivatives are not evaluated).
+    derivatives: bool,
     reads: Vec<ReadPlan>,
     writes: Vec<WritePlan>,
     order: Vec<usize>,
@@ -146,6 +148,8 @@ pub struct Master {
     record_every: usize,
     /// Guarded Real slots that feed connections, with the label of a connection each feeds.
     guarded: Vec<(usize, String)>,
+    /// The slots of `guarded`, for the per-step loop.
+    guard_slots: Vec<usize>,
     guard_sum: Vec<f64>,
     guard: Vec<Growth>,
     pub warnings: Vec<String>,
@@ -162,10 +166,7 @@ pub trait Sink {
 
 impl Sink for Recording {
     fn row(&mut self, t: f64, values: &[f64]) -> Result<()> {
-        self.push_time(t);
-        for &v in values {
-            self.push_value(v);
-        }
+        self.push_row(t, values);
         Ok(())
     }
 }
@@ -326,6 +327,7 @@ impl Master {
             p.bool_buf = vec![0; p.bool_vrs.len()];
         }
         let ng = guarded.len();
+        let derivatives = writes.iter().any(|w| w.derivatives);
         let signal_buf = signals.iter().map(|s| (vec![0.0; s.ports().len()], vec![0.0; s.ports().len()])).collect();
         Ok(Master {
             names: r.instance_names,
@@ -338,6 +340,7 @@ impl Master {
             values: vec![0.0; count],
             previous: vec![0.0; count],
             signal_der: vec![0.0; count],
+            derivatives,
             reads,
             writes,
             order: r.order,
@@ -351,6 +354,7 @@ impl Master {
             row: vec![0.0; recorded.len()],
             recorded,
             record_every,
+            guard_slots: guarded.iter().map(|(s, _)| *s).collect(),
             guarded,
             guard_sum: vec![0.0; ng],
             guard: vec![Growth::default(); ng],
@@ -368,9 +372,9 @@ impl Master {
         let inst = &mut self.instances[i];
         if !p.real_vrs.is_empty() {
             inst.get_real(&p.real_vrs, &mut p.real_buf)?;
-            for (k, &s) in p.real_slots.iter().enumerate() {
+            for (&s, &v) in p.real_slots.iter().zip(&p.real_buf) {
                 self.previous[s] = self.values[s];
-                self.values[s] = p.real_buf[k];
+                self.values[s] = v;
             }
         }
         if !p.int_vrs.is_empty() {
@@ -394,10 +398,10 @@ impl Master {
         let w = &mut self.writes[i];
         let inst = &mut self.instances[i];
         if !w.real_vrs.is_empty() {
-            for k in 0..w.real_vrs.len() {
-                let s = w.real_src[k];
-                let g = w.real_gain[k];
-                if w.derivatives {
+            if w.derivatives {
+                for k in 0..w.real_vrs.len() {
+                    let s = w.real_src[k];
+                    let g = w.real_gain[k];
                     let (value, der) = if !self.signal_der[s].is_nan() {
                         (self.values[s], self.signal_der[s])
                     } else {
@@ -407,8 +411,10 @@ impl Master {
                     };
                     w.real_buf[k] = g * value;
                     w.der_buf[k] = g * der;
-                } else {
-                    w.real_buf[k] = g * self.values[s];
+                }
+            } else {
+                for ((b, &s), &g) in w.real_buf.iter_mut().zip(&w.real_src).zip(&w.real_gain) {
+                    *b = g * self.values[s];
                 }
             }
             inst.set_real(&w.real_vrs, &w.real_buf)?;
@@ -440,7 +446,11 @@ impl Master {
         self.signal_time = t;
         for (j, sig) in self.signals.iter().enumerate() {
             let (v, d) = &mut self.signal_buf[j];
-            sig.evaluate(t, v, d);
+            if self.derivatives {
+                sig.evaluate(t, v, d);
+            } else {
+                sig.evaluate_values(t, v);
+            }
             for (p, &s) in self.signal_slots[j].iter().enumerate() {
                 if s != usize::MAX {
                     self.previous[s] = self.values[s];
@@ -526,19 +536,24 @@ impl Master {
     }
 
     /// Non-finite values and geometric growth on any connection stop the run.
-    fn guard(&mut self, k: usize, t: f64) -> Result<()> {
-        for (g, (s, label)) in self.guarded.iter().enumerate() {
-            let v = self.values[*s];
-            if !v.is_finite() {
-                return Err(Error::Simulation(format!(
-                    "the coupling diverged at t = {t} s: connection {label} carries {v}; try a smaller communication step (e.g. {:e} s instead of {:e} s) or another algorithm/order",
-                    self.step / 4.0,
-                    self.step
-                )));
-            }
-            self.guard_sum[g] += v * v;
+    /// `window_end`: step k + 1 closes a window of GUARD_WINDOW steps.
+    fn guard(&mut self, window_end: bool, t: f64) -> Result<()> {
+        let mut finite = true;
+        for (sum, &s) in self.guard_sum.iter_mut().zip(&self.guard_slots) {
+            let v = self.values[s];
+            finite &= v.is_finite();
+            *sum += v * v;
         }
-        if (k + 1).is_multiple_of(GUARD_WINDOW) {
+        if !finite {
+            let (s, label) = self.guarded.iter().find(|(s, _)| !self.values[*s].is_finite()).expect("a guarded value is not finite");
+            return Err(Error::Simulation(format!(
+                "the coupling diverged at t = {t} s: connection {label} carries {}; try a smaller communication step (e.g. {:e} s instead of {:e} s) or another algorithm/order",
+                self.values[*s],
+                self.step / 4.0,
+                self.step
+            )));
+        }
+        if window_end {
             for g in 0..self.guarded.len() {
                 let ms = self.guard_sum[g] / GUARD_WINDOW as f64;
                 self.guard_sum[g] = 0.0;
@@ -591,6 +606,8 @@ impl Master {
         } else {
             None
         };
+        // Countdowns to the next guard window's end and the next recorded row (no division per step).
+        let (mut to_window, mut to_row) = (GUARD_WINDOW, self.record_every);
         for k in 0..self.steps {
             // Times from the step count, not by accumulation, so that t_N = stop exactly.
             let t = self.start + k as f64 * self.step;
@@ -617,8 +634,15 @@ impl Master {
                     }
                 }
             }
-            self.guard(k, t_next)?;
-            if (k + 1) % self.record_every == 0 || k + 1 == self.steps {
+            to_window -= 1;
+            let window_end = to_window == 0;
+            if window_end {
+                to_window = GUARD_WINDOW;
+            }
+            self.guard(window_end, t_next)?;
+            to_row -= 1;
+            if to_row == 0 || k + 1 == self.steps {
+                to_row = self.record_every;
                 // Signals recorded at t_{k+1} too, like the FMU outputs.
                 self.evaluate_signals(t_next);
                 self.record_row(sink, t_next)?;

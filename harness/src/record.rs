@@ -33,12 +33,9 @@ impl Recording {
         Recording { columns, data: Vec::with_capacity(rows * w) }
     }
 
-    pub(crate) fn push_time(&mut self, t: f64) {
+    pub(crate) fn push_row(&mut self, t: f64, values: &[f64]) {
         self.data.push(t);
-    }
-
-    pub(crate) fn push_value(&mut self, v: f64) {
-        self.data.push(v);
+        self.data.extend_from_slice(values);
     }
 
     fn width(&self) -> usize {

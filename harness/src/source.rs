@@ -104,6 +104,17 @@ impl Signal {
     }
 
     /// Values and exact time derivatives of every port at t.
+    /// The values alone, for a master that passes no input derivatives (the terrain's
+    /// accelerations cost as much as its values).
+    pub fn evaluate_values(&self, t: f64, values: &mut [f64]) {
+        if let Some(terrain) = &self.terrain {
+            let i = terrain.inputs(t - self.t0);
+            values.copy_from_slice(&[i.front_z, i.front_v, i.rear_z, i.rear_v]);
+        } else {
+            values.copy_from_slice(&self.spec.evaluate(t)[..2]);
+        }
+    }
+
     pub fn evaluate(&self, t: f64, values: &mut [f64], ders: &mut [f64]) {
         if let Some(terrain) = &self.terrain {
             let i = terrain.inputs(t - self.t0);
