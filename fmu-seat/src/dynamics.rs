@@ -164,7 +164,7 @@ impl Seat {
 
     /// The exact step for `h` (reused for steps that differ from the last by the rounding of a
     /// master's communication time, `slack` absolute); None for a step length not seen before.
-    fn exact_rows(&mut self, h: f64, slack: f64) -> Option<[[f64; 6]; 4]> {
+    fn exact_rows(&mut self, h: f64, slack: f64) -> Option<&[[f64; 6]; 4]> {
         let same = |a: f64| (a - h).abs() <= 1e-12 * h + slack;
         if !same(self.exact.h) {
             if !same(self.exact.seen) {
@@ -189,7 +189,7 @@ impl Seat {
             let e = expm6(&a.map(|r| r.map(|x| x * h)));
             self.exact = ExactStep { h, rows: [e[0], e[1], e[2], e[3]], seen: h };
         }
-        Some(self.exact.rows)
+        Some(&self.exact.rows)
     }
 
     fn cushion_only(&self) -> bool {
@@ -348,10 +348,11 @@ impl Seat {
             self.settle_friction(start);
         }
         if let Some((z, v)) = base.linear().filter(|&(z, _)| self.smooth_linear(&self.y, z)) {
+            let y0 = [self.y[0], self.y[1], self.y[2], self.y[3], z, v];
             // Masters stepping t_n = n h pass t_n+1 - t_n, which differs from h by a few ulp of t.
+            // The rows by reference: the cached exponential's, not a copy per step.
             if let Some(rows) = self.exact_rows(h, 8.0 * f64::EPSILON * (time.abs() + h)) {
-                let y0 = [self.y[0], self.y[1], self.y[2], self.y[3], z, v];
-                let y1: State = rows.map(|r| r.iter().zip(&y0).map(|(a, b)| a * b).sum());
+                let y1: State = std::array::from_fn(|i| rows[i].iter().zip(&y0).map(|(a, b)| a * b).sum());
                 // Off the stops at the end too (else the DP path below locates the contact).
                 if y1.iter().all(|v| v.is_finite()) && self.smooth_linear(&y1, z + v * h) {
                     self.y = y1;
