@@ -520,19 +520,24 @@ impl Master {
     /// from step to step: an FMU that caches a discretisation by exact step equality would
     /// recompute it every step (Ride.fmu did, BENCHMARKS.md "Regression"; it now compares the step
     /// to 1e-12 relative).
+    #[inline]
     fn step_instance(&mut self, i: usize, t: f64, t_next: f64) -> Result<()> {
         match self.instances[i].do_step(t, t_next - t)? {
             StepOutcome::Completed => Ok(()),
-            StepOutcome::Discarded => {
-                let log = self.instances[i].recent_log();
-                Err(Error::Simulation(format!(
-                    "instance '{}' discarded the step from t = {t} s (fmi2Discard){}; try a smaller communication step than {} s",
-                    self.names[i],
-                    if log.is_empty() { String::new() } else { format!(": {}", log.join("; ")) },
-                    self.step
-                )))
-            }
+            StepOutcome::Discarded => Err(self.discarded(i, t)),
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn discarded(&self, i: usize, t: f64) -> Error {
+        let log = self.instances[i].recent_log();
+        Error::Simulation(format!(
+            "instance '{}' discarded the step from t = {t} s (fmi2Discard){}; try a smaller communication step than {} s",
+            self.names[i],
+            if log.is_empty() { String::new() } else { format!(": {}", log.join("; ")) },
+            self.step
+        ))
     }
 
     /// Non-finite values and geometric growth on any connection stop the run.
