@@ -416,19 +416,34 @@ impl<M: Model> Instance<M> {
         }
         let bit = state_bit(self.state);
         let table = T::table(&self.dispatch);
-        for (&vr, &value) in vrs.iter().zip(values) {
+        // The setters of a short call's values, kept from the check for applying them.
+        const SHORT: usize = 8;
+        let mut setters: [Option<fn(&mut M, T)>; SHORT] = [None; SHORT];
+        for (k, (&vr, &value)) in vrs.iter().zip(values).enumerate() {
             let x = convert(value).as_f64();
-            let ok = match table.get(vr as usize) {
-                Some(Some(s)) => s.set.is_some() && s.settable & bit != 0 && x >= s.lo && x <= s.hi,
-                _ => false,
+            let slot = match table.get(vr as usize) {
+                Some(Some(s)) => Some(s),
+                _ => None,
             };
+            let ok = slot.is_some_and(|s| s.set.is_some() && s.settable & bit != 0 && x >= s.lo && x <= s.hi);
             if !ok && let Some(s) = self.refuse_set(vr, T::TYPE, x) {
                 return s;
             }
+            if k < SHORT {
+                setters[k] = slot.and_then(|s| s.set);
+            }
         }
-        for (&vr, &value) in vrs.iter().zip(values) {
-            if let Some(Some(Slot { set: Some(set), .. })) = table.get(vr as usize) {
-                set(&mut self.model, convert(value));
+        if vrs.len().min(values.len()) <= SHORT {
+            for (set, &value) in setters.iter().zip(values) {
+                if let Some(set) = set {
+                    set(&mut self.model, convert(value));
+                }
+            }
+        } else {
+            for (&vr, &value) in vrs.iter().zip(values) {
+                if let Some(Some(Slot { set: Some(set), .. })) = table.get(vr as usize) {
+                    set(&mut self.model, convert(value));
+                }
             }
         }
         if self.state == State::InitializationMode {
@@ -570,6 +585,14 @@ mod tests {
             assert_eq!(inst.set_values(&[0, vr], &[20.0, x], |v: f64| v), Status::Error);
             assert_eq!((inst.model.k, inst.model.u, inst.model.gain, inst.model.free), (10.0, 0.5, 0.0, 0.0));
         }
+        // Longer than the setters kept from the check: the same rules.
+        assert_eq!(inst.set_values(&[2; 10], &[0.25; 10], |v: f64| v), Status::Ok);
+        assert_eq!(inst.model.u, 0.25);
+        let mut long = [0.75; 10];
+        long[9] = 1.5;
+        assert_eq!(inst.set_values(&[2; 10], &long, |v: f64| v), Status::Error);
+        assert_eq!(inst.model.u, 0.25);
+        inst.model.u = 0.5;
         assert_eq!(inst.set_values(&[4], &[3], |v: i32| v), Status::Error);
         assert_eq!(inst.set_values(&[4], &[2], |v: i32| v), Status::Ok);
         assert_eq!(inst.set_values(&[5], &[7], |v: i32| v != 0), Status::Ok);
