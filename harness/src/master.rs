@@ -372,9 +372,15 @@ impl Master {
         let inst = &mut self.instances[i];
         if !p.real_vrs.is_empty() {
             inst.get_real(&p.real_vrs, &mut p.real_buf)?;
-            for (&s, &v) in p.real_slots.iter().zip(&p.real_buf) {
-                self.previous[s] = self.values[s];
-                self.values[s] = v;
+            if self.derivatives {
+                for (&s, &v) in p.real_slots.iter().zip(&p.real_buf) {
+                    self.previous[s] = self.values[s];
+                    self.values[s] = v;
+                }
+            } else {
+                for (&s, &v) in p.real_slots.iter().zip(&p.real_buf) {
+                    self.values[s] = v;
+                }
             }
         }
         if !p.int_vrs.is_empty() {
@@ -451,12 +457,21 @@ impl Master {
             } else {
                 sig.evaluate_values(t, v);
             }
-            for (p, &s) in self.signal_slots[j].iter().enumerate() {
-                if s != usize::MAX {
-                    self.previous[s] = self.values[s];
-                    self.values[s] = v[p];
-                    // NaN (derivative not known exactly): difference quotient, as for FMU outputs.
-                    self.signal_der[s] = d[p];
+            // `previous` and the derivatives only matter to an instance that receives derivatives.
+            if self.derivatives {
+                for (p, &s) in self.signal_slots[j].iter().enumerate() {
+                    if s != usize::MAX {
+                        self.previous[s] = self.values[s];
+                        self.values[s] = v[p];
+                        // NaN (derivative not known exactly): difference quotient, as for FMU outputs.
+                        self.signal_der[s] = d[p];
+                    }
+                }
+            } else {
+                for (&x, &s) in v.iter().zip(&self.signal_slots[j]) {
+                    if s != usize::MAX {
+                        self.values[s] = x;
+                    }
                 }
             }
         }
