@@ -254,12 +254,15 @@ impl<M: Model> Instance<M> {
     }
 
     /// Refuses a call the state machine does not allow, naming the call and the state.
+    #[inline]
     pub fn check_state(&self, call: Call) -> Result<(), Status> {
-        if self.state.allows(call) {
-            Ok(())
-        } else {
-            Err(self.error(format!("{} is not allowed in state {:?} (see the FMI 2.0 co-simulation state machine)", call.function_name(), self.state)))
-        }
+        if self.state.allows(call) { Ok(()) } else { Err(self.refuse_call(call)) }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_call(&self, call: Call) -> Status {
+        self.error(format!("{} is not allowed in state {:?} (see the FMI 2.0 co-simulation state machine)", call.function_name(), self.state))
     }
 
     pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Status {
