@@ -3,7 +3,7 @@
 
 use fmi2_slave::instance::{Instance, Status};
 use fmi2_slave::logging::Logger;
-use fmi2_slave::{Access, Dependencies, Model, ScalarType, Variable};
+use fmi2_slave::{Dependencies, Model, Variable};
 use fmu_terrain::fmu::{PROFILE_PLANK, PROFILE_TRACK, PROFILE_TWO_SLOPE};
 use fmu_terrain::{Band, Plank, RandomProfile, Spectrum, Surface, Terrain, TerrainFmu, TerrainInputs};
 use std::sync::Arc;
@@ -109,13 +109,6 @@ fn bad_parameters_are_refused_with_their_name() {
     assert!(e.contains("plank_edge"), "{e}");
 }
 
-fn read_real(a: &Access<TerrainFmu>, m: &TerrainFmu) -> Option<f64> {
-    match a {
-        Access::Real { get, .. } => Some(get(m)),
-        _ => None,
-    }
-}
-
 /// Through the slave layer's state machine (set in initialisation mode, get, step, FMU state
 /// snapshot/restore and postcard round trip): outputs still equal the library terrain.
 #[test]
@@ -124,14 +117,10 @@ fn through_the_slave_layer_with_state_round_trip() {
     assert_eq!(inst.setup_experiment(None, 0.0, Some(10.0)), Status::Ok);
     assert_eq!(inst.enter_initialization_mode(), Status::Ok);
     let speed = fmi2_vr("speed");
-    let st = inst.set_values(&[speed], &[4.0], ScalarType::Real, |v| v, |a, m, v| {
-        if let Access::Real { set: Some(set), .. } = a {
-            set(m, v)
-        }
-    });
+    let st = inst.set_values(&[speed], &[4.0], |v: f64| v);
     assert_eq!(st, Status::Ok);
     // Out of range is refused with the variable's name (the slave layer's range check).
-    assert_ne!(inst.set_values(&[speed], &[-1.0], ScalarType::Real, |v| v, |_, _, _| {}), Status::Ok);
+    assert_ne!(inst.set_values(&[speed], &[-1.0], |v: f64| v), Status::Ok);
     assert_eq!(inst.exit_initialization_mode(), Status::Ok);
     let p = RandomProfile::new(Spectrum::test_track(), Band::default_realisation(), 1).unwrap();
     let terrain = Terrain::new(Surface::Random(Arc::new(p)), 4.0, inst.model.wheelbase, 0.0).unwrap();
@@ -149,7 +138,7 @@ fn through_the_slave_layer_with_state_round_trip() {
         assert_eq!(inst.do_step(t, 0.002), Status::Ok);
         t += 0.002;
     }
-    assert_eq!(inst.get_values(&outs, &mut got, ScalarType::Real, read_real), Status::Ok);
+    assert_eq!(inst.get_values(&outs, &mut got, |v: f64| v), Status::Ok);
     assert_eq!(got, lib(terrain.inputs(t)));
     let after = got;
     // Restore the deserialised state (its realisation is rebuilt lazily) and redo the steps.
@@ -160,7 +149,7 @@ fn through_the_slave_layer_with_state_round_trip() {
         assert_eq!(inst.do_step(t, 0.002), Status::Ok);
         t += 0.002;
     }
-    assert_eq!(inst.get_values(&outs, &mut got, ScalarType::Real, read_real), Status::Ok);
+    assert_eq!(inst.get_values(&outs, &mut got, |v: f64| v), Status::Ok);
     assert_eq!(got, after);
 }
 
