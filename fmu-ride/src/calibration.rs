@@ -17,7 +17,7 @@ use std::fmt::Write as _;
 
 /// The calibrated unknowns, in the order of the vector in `data/calibration.toml`. One set serves
 /// both machines (same operator station, mounts, seat and instrumentation, Table 4-1, section 3.2).
-pub const UNKNOWNS: [Unknown; 21] = [
+pub const UNKNOWNS: [Unknown; 22] = [
     Unknown { name: "zeta_cab", lo: 0.02, hi: 0.30, why: "cab mount damping ratio (z and x): rubber 0.02-0.1, hydro/viscous mounts up to 0.3" },
     Unknown { name: "zeta_eng", lo: 0.02, hi: 0.30, why: "engine mount damping ratio (z and x), as the cab's" },
     Unknown { name: "f_h", lo: 3.0, hi: 7.0, why: "uncoupled cushion frequency, Hz (section 5.2.3: unsuspended cushions 3-7 Hz)" },
@@ -39,6 +39,7 @@ pub const UNKNOWNS: [Unknown; 21] = [
     Unknown { name: "road", lo: 0.5, hi: 2.0, why: "ISO 8608 class level over its geometric mean (a class spans x0.5..x2), Tables 5-1..5-6" },
     Unknown { name: "track4", lo: 0.5, hi: 2.0, why: "4cyl track level over the identified S_g(Omega_0) (Figure 4-1: the machines' spectra differ below 0.4 cycle/m)" },
     Unknown { name: "track6", lo: 0.5, hi: 2.0, why: "6cyl track level over the identified S_g(Omega_0)" },
+    Unknown { name: "track_n2", lo: 1.5, hi: 4.0, why: "slope N2 of the track spectrum above Omega_0 (both machines): section 4.2.2's log-linear fit gives 4.0, its Eq 4.2 prints 1.5; the levels pivot at the transit band's centre" },
 ];
 
 fn value(x: &[f64], name: &str) -> f64 {
@@ -106,9 +107,19 @@ pub fn sensor_layout(x: &[f64]) -> SensorLayout {
     SensorLayout { body: (v("body_x"), v("body_z")), platform: (v("platform_x"), v("platform_z")), pad_height: v("pad_height") }
 }
 
-/// Road-class level factor (Tables 5-1..5-8) and track level factors [4cyl, 6cyl] (Tables 4-4/4-5).
-pub fn excitation_levels(x: &[f64]) -> (f64, [f64; 2]) {
-    (value(x, "road"), [value(x, "track4"), value(x, "track6")])
+/// The excitation behind the thesis's tables, which it prints only in part.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Excitation {
+    /// Level factor on the ISO 8608 class spectra of Tables 5-1..5-8 (1 = geometric mean).
+    pub road: f64,
+    /// Level factors [4cyl, 6cyl] on the identified track of Tables 4-4/4-5, at the pivot.
+    pub track: [f64; 2],
+    /// The track spectrum's slope above Omega_0 (section 4.2.2 prints N2 = 4).
+    pub track_n2: f64,
+}
+
+pub fn excitation(x: &[f64]) -> Excitation {
+    Excitation { road: value(x, "road"), track: [value(x, "track4"), value(x, "track6")], track_n2: value(x, "track_n2") }
 }
 
 /// How the committed vector was fitted, and the evidence it leaves.

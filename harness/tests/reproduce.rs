@@ -88,3 +88,42 @@ fn bounce_pitch_correlation_inverts_rigid_body_kinematics() {
     let got = reproduce::tables::bounce_pitch_correlation(z_ff, z_a, sp, l_d, l_t);
     assert!((got - rho).abs() < 1e-12, "{got}");
 }
+
+#[test]
+fn a_calibrated_track_slope_turns_about_the_transit_band_centre() {
+    let mut inp = Inputs::identified(Thesis::load(&reproduce::repo_root()).unwrap()).unwrap();
+    let v = 10.0 / 3.6;
+    let printed = fmu_ride::analysis::track_psd(4.0e-4, 3.0, 4.0, v);
+    let nominal = inp.track_psd(Machine::SixCyl, v).unwrap();
+    for f in [0.2, 1.0, 7.0] {
+        assert_eq!(nominal(f), printed(f), "nominal excitation is the printed track at {f} Hz");
+    }
+    inp.excitation.track_n2 = 3.0;
+    inp.excitation.track[1] = 1.5;
+    let turned = inp.track_psd(Machine::SixCyl, v).unwrap();
+    // Pivot: the geometric centre of 0.5-20 Hz (3.162 Hz), where only the level acts.
+    let fp = 10.0_f64.sqrt();
+    assert!((turned(fp) / printed(fp) - 1.5).abs() < 1e-12);
+    // One octave above, the slope 3 against 4 doubles the PSD relative to the printed one.
+    assert!((turned(2.0 * fp) / printed(2.0 * fp) - 3.0).abs() < 1e-12);
+    // Below Omega_0 (0.44 Hz at 10 km/h) the printed N1 = 3 stays, continuous at Omega_0.
+    let f0 = v / (2.0 * std::f64::consts::PI);
+    assert!((turned(0.2) / turned(0.1) - 0.5_f64.powi(3)).abs() < 1e-12);
+    assert!((turned(f0 * (1.0 - 1e-9)) / turned(f0 * (1.0 + 1e-9)) - 1.0).abs() < 1e-6);
+}
+
+#[test]
+fn table_5_4_s_softer_cushion_attenuates_the_floor_as_the_thesis_s() {
+    // Section 5.2.3: the nominal row is "an unsuspended seat comprising a softer cushion"; the
+    // thesis's seat/floor ratio (Table 5-4 nominal over Table 5-3's nominal floor) is
+    // 2.72 / 3.21 = 0.85 unweighted, 2.65 / 3.24 = 0.82 weighted. With Table 4-1's 22 kN/m our
+    // ratio is within 15% of it; the stiffer validation cushion (f_h ~ 5-6 Hz) amplifies instead.
+    let inp = inputs();
+    let t = reproduce::tables::sensitivity_tables(&inp, true, None).unwrap();
+    let cell = |id: &str, label: &str| t.iter().find(|x| x.id == id).unwrap().rows.iter().find(|r| r.label == label).unwrap_or_else(|| panic!("{id} {label}")).clone();
+    for (seat, floor) in [("nominal soft cushion vertical a", "1.00 k_c/c_c vertical a"), ("nominal soft cushion vertical a_w", "1.00 k_c/c_c vertical a_w")] {
+        let (s, f) = (cell("5-4", seat), cell("5-3", floor));
+        let (ours, thesis) = (s.ours.unwrap() / f.ours.unwrap(), s.thesis / f.thesis);
+        assert!(ours < 1.0 && (ours / thesis - 1.0).abs() < 0.15, "{seat}: seat/floor {ours:.3} vs the thesis's {thesis:.3}");
+    }
+}

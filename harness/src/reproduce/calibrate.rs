@@ -1,7 +1,8 @@
 //! Joint calibration (issue item 2): the unknowns of `fmu_ride::calibration` (damping, cushion,
-//! longitudinal ratios, cab geometry, sensor positions, excitation levels) fitted within physical
-//! bounds to the thesis's nine published model tables together (4-2, 4-3, 4-4, 4-5, 5-1, 5-2,
-//! 5-3, 5-5, 5-6) and Table 5-4 (the only one that isolates the cushion), on top of fmu-ride's
+//! longitudinal ratios, cab geometry, sensor positions, excitation levels and track slope) fitted
+//! within physical bounds to the thesis's nine published model tables together (4-2, 4-3, 4-4,
+//! 4-5, 5-1, 5-2, 5-3, 5-5, 5-6) and Table 5-4 (the only one that isolates the cushion damping),
+//! on top of fmu-ride's
 //! frequency identification. The result is written to
 //! `fmu-ride/data/calibration.toml`, which makes it the adopted parameter set of the FMUs and
 //! of every table.
@@ -54,6 +55,7 @@ pub fn identified_point(base: &Inputs) -> Vec<f64> {
                 "platform_z" => l.platform.1,
                 "pad_height" => l.pad_height,
                 "zeta_x" | "road" | "track4" | "track6" => 1.0,
+                "track_n2" => base.excitation.track_n2,
                 _ => f64::NAN,
             };
             v.clamp(u.lo, u.hi)
@@ -104,9 +106,9 @@ pub fn objective_of(tables: &[Table]) -> f64 {
                 let dev = (o / r.thesis).ln().abs();
                 let excess = (dev - (1.0 + r.axis.tolerance()).ln()).max(0.0);
                 j += excess * excess;
-                // z_h is free: the cushion is for the response tables (4-4/4-5 z_h, 5-4) to
-                // decide, and the frequencies contradict Table 4-1's cushion (fmu-ride MODAL.md).
-                if modal && !r.label.ends_with("z_h") {
+                // Every mode, z_h included: Table 5-4 has its own (softer) cushion, so the
+                // vehicle cushion answers to the z_h mode like any other.
+                if modal {
                     let e = (dev - (1.0 + MODE_PENALTY_FROM).ln()).max(0.0);
                     j += MODE_WEIGHT * e * e;
                 }

@@ -24,13 +24,13 @@ pub struct Probe {
 pub const PROBE_CELLS: [&str; 7] = ["5-1 fore-aft a", "5-1 vertical a", "5-1 pitch a", "5-4 seat a", "4-5 z_h", "4-5 phi_c", "4-5 x_c"];
 
 fn cells(inp: &Inputs, p: &RideParams, s: &SeatLinear) -> Result<[f64; 7], String> {
-    let op = Operating { th: &inp.thesis, road: inp.road_scale };
+    let op = Operating { th: &inp.thesis, road: inp.excitation.road };
     let floor = op.floor(p, s, 10.0, "C")?;
     let seat = op.at(p, s, 10.0, "C", &[("seat.z", Weighting::Wk)])?;
     let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
     let th = &inp.thesis;
     let speed = th.f64(&["track", "speed_kmh"])? / 3.6;
-    let psd = fmu_ride::analysis::track_psd(th.f64(&["track", "S_g_omega_0"])?, th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?, speed);
+    let psd = inp.track_psd(Machine::SixCyl, speed)?;
     let tr = Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed };
     let t = tr.rms(&["seat.z", "cab.phi", "cab.x"], &psd, TRANSIT_BAND.0, TRANSIT_BAND.1)?;
     Ok([floor[0].0, floor[1].0, floor[2].0, seat[0].0, t[0], t[1], t[2]])
@@ -142,7 +142,8 @@ fn reason(id: &str, label: &str, axis: Axis, dev: Option<f64>) -> String {
     let seat = label.contains("z_h") || id == "5-4";
     match (id, axis) {
         ("4-2" | "4-3", _) => "natural frequency: the mount positions, heights and longitudinal ratios are shared by the frequency fit and the rms tables, and the joint calibration trades this mode against the rms cells (fmu-ride MODAL.md: the best each mode group reaches alone, and the cushion/cab-bounce chain bound for z_h)".into(),
-        _ if seat => format!("occupant response {up} than the thesis's: the cushion f_h, zeta_h are calibrated between the z_h mode (needs a stiff cushion, Tables 4-2/4-3) and the rms tables (need an isolating one, Table 4-1's 22 kN/m); no single cushion satisfies both"),
+        ("5-4", _) => format!("occupant response {up} than the thesis's: the suspension-seat rows' a_w/a of 0.85-0.89 (thesis) needs occupant motion in the 4-8 Hz band, which a 1-2 Hz suspension under a linear cushion does not pass (ours 0.66-0.77, as W_k at 1-2 Hz is 0.5-0.7); the seat suspension and cushion are as Eqs 5.4-5.5 and Table 4-1 print them"),
+        _ if seat => format!("occupant response {up} than the thesis's: the vehicle cushion f_h, zeta_h are calibrated between the z_h mode (Tables 4-2/4-3) and the rms tables' z_h cells"),
         (_, Axis::ForeAft) => format!("fore-aft response {up} than the thesis's: set by the longitudinal stiffness and damping of tires and mounts and by the heights of bodies, mounts and sensors, none printed (calibrated within bounds); the 7-DOF model's fore-aft cells come only from pitch at the sensor heights"),
         (_, Axis::Pitch) => format!("pitch response {up} than the thesis's: cab pitch is set by the cab mount spacing l_cf, l_cr and the mount damping, neither printed (calibrated within bounds)"),
         (_, Axis::Vertical) => format!("vertical response {up} than the thesis's: the lightly damped body and cab modes dominate; mount damping and sensor positions are not printed (calibrated within bounds)"),
@@ -159,10 +160,11 @@ pub fn identification(_inp: &Inputs, tables: &[Table]) -> Result<String, String>
         ("sensor positions (body IMU, platform IMU, seat pad; Eq 4.16)", "at the c.g.", "Tables 4-4/4-5: the 7-DOF fore-aft cells (pitch at the sensor height), z_b, z_c, x_h"),
         ("engine mount positions l_ef, l_er; heights h_e, h_em", "Tables 4-2/4-3 (z_e, phi_e, x_e modes)", "not calibrated: no rms table has an engine sensor"),
         ("mount damping (z and x), engine and cab", "assumption zeta = 0.05 (natural rubber)", "peak heights: Tables 4-4/4-5 z_c, z_h; Table 5-1 a vs a_w; Table 5-3"),
-        ("cushion k_h, c_h", "k_h from the z_h mode; c_h assumption zeta 0.25", "Tables 4-4/4-5 z_h together with the z_h mode"),
+        ("vehicle cushion k_h, c_h (Tables 4-2..4-5, floor tables)", "k_h from the z_h mode; c_h assumption zeta 0.25", "Tables 4-4/4-5 z_h together with the z_h mode; zeta_h also by Table 5-4"),
+        ("Table 5-4's softer cushion", "-", "Table 4-1's k_h = 22 kN/m as printed (section 5.2.3: 'an unsuspended seat comprising a softer cushion'), the vehicle cushion's zeta_h"),
         ("longitudinal stiffness ratios and damping", "x_b, x_e, x_c modes (12-DOF); damping with the vertical c/k", "fore-aft columns of Tables 4-4/4-5, 5-1..5-6"),
         ("road levels behind Table 5-1", "ISO 8608 geometric means (interpretation)", "one level factor for all classes (Tables 5-1..5-6)"),
-        ("track spectrum per machine", "one spectrum for both (interpretation)", "one level factor per machine (Tables 4-4/4-5)"),
+        ("track spectrum per machine", "the printed one for both (N1 = 3, N2 = 4)", "one level factor per machine and one slope N2 above Omega_0 (Tables 4-4/4-5: z_ff against z_a sets the slope)"),
         ("drum mass, articulation geometry (Tables 5-6/5-7)", "interpretations stated under the tables", "not calibrated"),
     ] {
         let _ = writeln!(s, "| {g} | {now} | {then} |");

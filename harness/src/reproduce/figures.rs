@@ -116,8 +116,6 @@ pub fn write(path: &Path, panels: &[Panel]) -> Result<PathBuf, String> {
 pub fn linear(inp: &Inputs, out: &Path) -> Result<Vec<PathBuf>, String> {
     let th = &inp.thesis;
     let speed = th.f64(&["track", "speed_kmh"])? / 3.6;
-    let s0 = th.f64(&["track", "S_g_omega_0"])?;
-    let psd = fmu_ride::analysis::track_psd(s0, th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?, speed);
     let f = log_grid(TRANSIT_BAND.0, TRANSIT_BAND.1, 600);
     let mut files = Vec::new();
     for (fig, machine, sensors, what) in [
@@ -127,6 +125,7 @@ pub fn linear(inp: &Inputs, out: &Path) -> Result<Vec<PathBuf>, String> {
         ("fig4-6", Machine::SixCyl, vec![("cab.phi", "operator station (phi_c)"), ("body.phi", "vehicle body (phi_b)")], "pitch"),
     ] {
         let (p, s) = inp.machine(machine);
+        let psd = inp.track_psd(machine, speed)?;
         let mut per_variant = Vec::new();
         for v in [Variant::Dof7, Variant::Dof12] {
             let veh = Vehicle::assemble(p, v, Some(s))?;
@@ -139,7 +138,7 @@ pub fn linear(inp: &Inputs, out: &Path) -> Result<Vec<PathBuf>, String> {
             .iter()
             .enumerate()
             .map(|(k, (_, label))| Panel {
-                title: format!("{} {what} acceleration PSD, {label}, 10 km/h, identified track", machine.key()),
+                title: format!("{} {what} acceleration PSD, {label}, 10 km/h, identified track (adopted level and slope)", machine.key()),
                 x: "frequency, Hz".into(),
                 y: format!("PSD, {unit}"),
                 log_x: false,

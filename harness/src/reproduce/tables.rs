@@ -7,7 +7,7 @@ use evaluation::weighting::Weighting;
 use fmu_ride::analysis::{SeatLinear, Vehicle};
 use fmu_ride::assembly::Variant;
 use fmu_ride::identify;
-use fmu_ride::calibration::{self, Calibration, SensorLayout};
+use fmu_ride::calibration::{self, Calibration, Excitation, SensorLayout};
 use fmu_ride::params::{DataFile, Machine, RideParams};
 use fmu_terrain::spectrum::Spectrum;
 
@@ -92,10 +92,8 @@ pub const TRANSIT_BAND: (f64, f64) = (0.5, 20.0);
 #[derive(Clone)]
 pub struct Inputs {
     pub thesis: Thesis,
-    /// Level factor on the ISO 8608 class spectra of Tables 5-1..5-8 (1 = geometric mean).
-    pub road_scale: f64,
-    /// Level factor on the identified track spectrum per machine [4cyl, 6cyl] (Tables 4-4/4-5).
-    pub track_scale: [f64; 2],
+    /// Road-class level, track levels and slope (nominal: the thesis's printed spectra).
+    pub excitation: Excitation,
     /// Where the thesis's body, platform and seat-pad sensors sit (both machines).
     pub layout: SensorLayout,
     pub p4: RideParams,
@@ -118,7 +116,8 @@ impl Inputs {
             Ok((d.ride_params()?, SeatLinear::from_data(&d.seat_data()?)))
         };
         let ((p4, s4), (p6, s6)) = (data(Machine::FourCyl)?, data(Machine::SixCyl)?);
-        Ok(Inputs { thesis, road_scale: 1.0, track_scale: [1.0, 1.0], layout: SensorLayout::default(), p4, s4, p6, s6 })
+        let excitation = nominal_excitation(&thesis)?;
+        Ok(Inputs { thesis, excitation, layout: SensorLayout::default(), p4, s4, p6, s6 })
     }
     /// These (identified) inputs with a calibration vector applied (fmu_ride::calibration).
     pub fn calibrated(&self, x: &[f64]) -> Self {
@@ -128,9 +127,23 @@ impl Inputs {
             *p = q;
             (s.k_h, s.c_h) = (k_h, c_h);
         }
-        (inp.road_scale, inp.track_scale) = calibration::excitation_levels(x);
+        inp.excitation = calibration::excitation(x);
         inp.layout = calibration::sensor_layout(x);
         inp
+    }
+    /// The identified test track of section 4.2.2 under which machine `m` drove Tables 4-4/4-5,
+    /// as a temporal PSD at `speed` m/s. A slope N2 other than the printed one turns about the
+    /// pivot (the transit band's geometric centre at the table speed), where the level factor
+    /// applies: a log-linear fit's level and slope are correlated except at its data's centre,
+    /// so the level keeps its meaning (and its bounds) while the slope moves.
+    pub fn track_psd(&self, m: Machine, speed: f64) -> Result<impl Fn(f64) -> f64 + use<>, String> {
+        let th = &self.thesis;
+        let (s0, n1, n2) = (th.f64(&["track", "S_g_omega_0"])?, th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?);
+        let omega0 = 1.0 / (2.0 * std::f64::consts::PI);
+        let pivot = (TRANSIT_BAND.0 * TRANSIT_BAND.1).sqrt() / (th.f64(&["track", "speed_kmh"])? / 3.6);
+        let e = &self.excitation;
+        let level = e.track[(m == Machine::SixCyl) as usize] * (pivot / omega0).powf(e.track_n2 - n2);
+        Ok(fmu_ride::analysis::track_psd(s0 * level, n1, e.track_n2, speed))
     }
     pub fn machine(&self, m: Machine) -> (&RideParams, &SeatLinear) {
         match m {
@@ -138,6 +151,11 @@ impl Inputs {
             Machine::SixCyl => (&self.p6, &self.s6),
         }
     }
+}
+
+/// The thesis's printed spectra: ISO classes at their geometric means, the track as identified.
+pub fn nominal_excitation(th: &Thesis) -> Result<Excitation, String> {
+    Ok(Excitation { road: 1.0, track: [1.0, 1.0], track_n2: th.f64(&["track", "N2"])? })
 }
 
 fn axis_of_symbol(sym: &str) -> Axis {
@@ -186,22 +204,15 @@ pub fn modes(inp: &Inputs, m: Machine) -> Result<Table, String> {
     })
 }
 
-/// The identified test track of section 4.2.2 as a temporal PSD at `speed` m/s.
-fn track(th: &Thesis, speed: f64, scale: f64) -> Result<impl Fn(f64) -> f64, String> {
-    let s0 = th.f64(&["track", "S_g_omega_0"])?;
-    let (n1, n2) = (th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?);
-    Ok(fmu_ride::analysis::track_psd(s0 * scale, n1, n2, speed))
-}
-
 /// Our transit rms (0.5-20 Hz, 10 km/h, track) at the thesis's sensors (None: a symbol we do not map).
-pub fn transit_values(inp: &Inputs, m: Machine, v: Variant, syms: &[String], scale: f64) -> Result<Vec<Option<f64>>, String> {
+pub fn transit_values(inp: &Inputs, m: Machine, v: Variant, syms: &[String]) -> Result<Vec<Option<f64>>, String> {
     let th = &inp.thesis;
     let (p, s) = inp.machine(m);
     let speed = th.f64(&["track", "speed_kmh"])? / 3.6;
     let veh = Vehicle::assemble(p, v, Some(s))?.with_sensor_layout(&inp.layout);
     let tr = Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed };
     let names: Vec<&str> = syms.iter().filter_map(|s| identify::sensor_for(s)).collect();
-    let psd = track(th, speed, scale)?;
+    let psd = inp.track_psd(m, speed)?;
     let rms = tr.rms(&names, &psd, TRANSIT_BAND.0, TRANSIT_BAND.1)?;
     let mut it = rms.into_iter();
     Ok(syms.iter().map(|s| identify::sensor_for(s).and_then(|_| it.next())).collect())
@@ -218,7 +229,7 @@ pub fn transit(inp: &Inputs, m: Machine) -> Result<Table, String> {
     let mut ours_by_v = Vec::new();
     for (v, key) in [(Variant::Dof7, "model_7dof"), (Variant::Dof12, "model_12dof")] {
         let t = th.floats(&["rms_transit", m.key(), key])?;
-        let ours = transit_values(inp, m, v, &syms, inp.track_scale[(m == Machine::SixCyl) as usize])?;
+        let ours = transit_values(inp, m, v, &syms)?;
         for (i, sym) in syms.iter().enumerate() {
             let axis = axis_of_symbol(sym);
             if let Some(o) = ours[i]
@@ -240,10 +251,12 @@ pub fn transit(inp: &Inputs, m: Machine) -> Result<Table, String> {
     // far a machine-specific spectrum would have to differ.
     let k = (scale_logs.iter().sum::<f64>() / scale_logs.len().max(1) as f64).exp();
     let s0 = th.f64(&["track", "S_g_omega_0"])?;
-    let level = inp.track_scale[(m == Machine::SixCyl) as usize];
+    let level = inp.excitation.track[(m == Machine::SixCyl) as usize];
+    let n2 = inp.excitation.track_n2;
     // The front-frame and axle sensors sit on the body at known points (l_d ahead, l_t behind
     // the c.g.), so with phi_b they fix, by rigid-body kinematics, the correlation of bounce and
-    // pitch at the c.g.: a property of the model's modes that no sensor position can change.
+    // pitch at the c.g., which no sensor position can change: the stiff drum mounts put z_ff on
+    // the 4.9 Hz mode, the soft tires z_a on the 1.7 Hz one, so the spectrum's slope sets it.
     let p = inp.machine(m).0;
     let idx = |sym: &str| syms.iter().position(|x| x == sym);
     let mut corr = String::new();
@@ -264,8 +277,8 @@ pub fn transit(inp: &Inputs, m: Machine) -> Result<Table, String> {
         target: true,
         rows,
         notes: vec![
-            format!("Input: the identified track of section 4.2.2 (S_g(Omega_0) = {s0} m^3, N1 = {}, N2 = {}) at the calibrated level {level:.3} x S_g(Omega_0) for this machine: the thesis identifies one mean track spectrum from both vehicles' drum responses (Figure 4-2) and does not say whether Tables 4-4/4-5 used a spectrum per machine. Sensitivity: every rms scales with the square root of the level; the single level that would best fit this table's vertical and pitch model cells alone is {:.2} x the one used (rms x {k:.2}).", th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?, k * k),
-            format!("Bounce-pitch correlation at the body c.g. implied by the z_ff, z_a and phi_b cells through rigid-body kinematics (z_ff = z - l_d phi, z_a = z + l_t phi): {corr}. It is set by the coupling of the body modes (Table 4-1's masses, inertia and support stiffnesses) and no sensor position moves it; where the thesis's is strongly negative and ours near zero, z_ff comes out low and z_a high together."),
+            format!("Input: the identified track of section 4.2.2 (S_g(Omega_0) = {s0} m^3, N1 = {}, printed N2 = {}) with the calibrated slope N2 = {n2:.2} above Omega_0 and the calibrated level {level:.3} for this machine, applied at the transit band's centre ({:.2} cycle/m at the table speed) about which the slope turns. The thesis identifies one mean track spectrum from both vehicles' drum responses (Figure 4-2), its Eq 4.2 and its text disagree on the slope (1.5 vs 4.0), and it does not say whether Tables 4-4/4-5 used a spectrum per machine. Sensitivity: every rms scales with the square root of the level; the single level that would best fit this table's vertical and pitch model cells alone is {:.2} x the one used (rms x {k:.2}).", th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?, (TRANSIT_BAND.0 * TRANSIT_BAND.1).sqrt() / (th.f64(&["track", "speed_kmh"])? / 3.6), k * k),
+            format!("Bounce-pitch correlation at the body c.g. implied by the z_ff, z_a and phi_b cells through rigid-body kinematics (z_ff = z - l_d phi, z_a = z + l_t phi): {corr}. The stiff drum mounts put the front frame on the second body mode (4.9 Hz) and the soft rear tires put the axle on the first (1.7 Hz), so the ratio z_ff/z_a, and with it this correlation, is set by how the track spectrum weights 4.9 Hz against 1.7 Hz: with the printed N2 = 4 ours is near zero (z_ff/z_a = 1.0 against the thesis's 1.6-1.9); a slope near 3 gives the thesis's ratio (REPRODUCTION.md, track slope)."),
             format!("Measured values (not compared; the model columns are the targets):\n\n{measured_cmp}"),
         ],
     })
@@ -314,7 +327,7 @@ fn rows_a_aw(label: &str, thesis: &(Vec<f64>, Vec<f64>), ours: &[(f64, f64)], ax
 /// Table 5-1: speeds x ISO 8608 classes, 12-DOF 6cyl, operator-station floor.
 pub fn operating(inp: &Inputs) -> Result<Table, String> {
     let th = &inp.thesis;
-    let op = Operating { th, road: inp.road_scale };
+    let op = Operating { th, road: inp.excitation.road };
     let t = th.table(&["operating"])?;
     let mut speeds: Vec<(f64, String)> = t.iter().filter(|(_, v)| v.is_table()).filter_map(|(k, _)| first_number(k).map(|s| (s, k.clone()))).collect();
     speeds.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -386,7 +399,7 @@ pub fn sensitivity(inp: &Inputs) -> Result<Vec<Table>, String> {
 pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result<Vec<Table>, String> {
     let want = |id: &str| only.is_none_or(|o| o == id);
     let th = &inp.thesis;
-    let op = Operating { th, road: inp.road_scale };
+    let op = Operating { th, road: inp.excitation.road };
     let (speed, class) = (10.0, "C");
     let base = &inp.p6;
     let seat = &inp.s6;
@@ -432,6 +445,12 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
     let mut rows = Vec::new();
     let sp = fmu_seat::params::SeatParameters::default();
     let mut seat_check = Vec::new();
+    // Section 5.2.3: Table 5-4 "also presents ... an unsuspended seat comprising a softer
+    // cushion": Table 4-1's k_h (22 kN/m, 3.2 Hz), not the stiffer cushion of the ride
+    // validation (the z_h = 6.1 Hz of Tables 4-2/4-3). The same cushion material: its damping
+    // ratio is the vehicle cushion's.
+    let k_soft = th.f64(&["vehicle", "6cyl", "k_h_z"])?;
+    let zeta_h = seat.c_h / (2.0 * (seat.k_h * seat.m_h).sqrt());
     for key in keys("seat")? {
         let mut s = seat.clone();
         let nums = numbers(&key);
@@ -443,6 +462,8 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
             s.m_s = sp.m_s;
             s.m_h = sp.m_h;
         }
+        s.k_h = k_soft;
+        s.c_h = 2.0 * zeta_h * (k_soft * s.m_h).sqrt();
         let ours = op.at(base, &s, speed, class, &[("seat.z", Weighting::Wk)])?;
         rows.extend(rows_a_aw(&key, &th.a_aw(&["sensitivity", "seat", &key])?, &ours, &[Axis::Vertical]));
         // Cross-check through the seat FMU's own linear model (fmu_seat::linear, the FMU's
@@ -459,7 +480,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
         let v = speed / 3.6;
         let tr = Travel { vehicle: &veh, wheelbase: base.l_d + base.l_t, speed: v };
         let spec = Spectrum::iso8608_letter(class).map_err(|e| e.to_string())?;
-        let road = inp.road_scale;
+        let road = inp.excitation.road;
         let floor_psd = move |f: f64| road * spec.temporal_density_hz(f, v);
         let f = super::linear::log_grid(OPERATING_BAND.0, OPERATING_BAND.1, super::linear::grid(4001));
         let floor = tr.psd(&["floor.z"], &floor_psd, &f)?;
@@ -475,7 +496,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
         title: format!("Suspension seats (f_ns, zeta_s by Eqs 5.4-5.5), occupant vertical at the seat interface, {}", common.replace("operator-station floor, ", "")),
         target: false,
         rows,
-        notes: vec![format!("Seat suspension k_s, c_s from f_ns, zeta_s by the seat FMU's Eqs 5.4-5.5 (fmu_seat::params) on its m_h = {} kg, m_s = {} kg; cushion k_h, c_h as the vehicle's data file (the nominal cushion seat).", sp.m_h, sp.m_s), format!("Cross-check through the seat FMU's equations: the occupant a from fmu_seat::linear::transmissibility (the Seat FMU's model without friction and end stops) times the floor PSD of the coupled vehicle, against the table's a: {}.", seat_check.join("; "))],
+        notes: vec![format!("Seat suspension k_s, c_s from f_ns, zeta_s by the seat FMU's Eqs 5.4-5.5 (fmu_seat::params) on its m_h = {} kg, m_s = {} kg; cushion on every row: the \"softer cushion\" the text names for this table, Table 4-1's k_h = {k_soft:.0} N/m (3.2 Hz with the vehicle's occupant), at the vehicle cushion's damping ratio zeta_h = {zeta_h:.3}. The ride validation (Tables 4-2..4-5) and the floor tables keep the stiffer vehicle cushion of the z_h = 6.1 Hz mode (f_h calibrated): the two cushions are the thesis's resolution of its own Table 4-1 / Table 4-2 contradiction (fmu-ride MODAL.md).", sp.m_h, sp.m_s), format!("Cross-check through the seat FMU's equations: the occupant a from fmu_seat::linear::transmissibility (the Seat FMU's model without friction and end stops) times the floor PSD of the coupled vehicle, against the table's a: {}.", seat_check.join("; "))],
     });
 
     }
