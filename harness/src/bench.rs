@@ -326,8 +326,9 @@ pub struct Monolithic {
     steps: usize,
 }
 
-/// The recorded columns of the monolithic run (a subset of transit12.toml's, for the cross-check).
-pub const MONOLITHIC_COLUMNS: [&str; 4] = ["ride.floor.z", "seat.seat.force", "ride.cab.z.a", "seat.operator.a"];
+/// The recorded columns of the monolithic run: transit12.toml's, so that floor and master record
+/// the same values every step and their difference is the coupling alone (checked at `new`).
+pub const MONOLITHIC_COLUMNS: [&str; 9] = ["terrain.front.z", "terrain.front.v", "terrain.rear.z", "terrain.rear.v", "ride.floor.z", "ride.floor.v", "seat.seat.force", "ride.cab.z.a", "seat.operator.a"];
 
 impl Monolithic {
     /// From transit12.toml (or a variant with the same instances and signal).
@@ -336,6 +337,10 @@ impl Monolithic {
             .signals
             .get("terrain")
             .ok_or_else(|| Error::Other("the monolithic vehicle needs the signal 'terrain'".into()))?;
+        let recorded: Vec<&str> = sys.output.record.iter().flatten().map(String::as_str).collect();
+        if recorded != MONOLITHIC_COLUMNS {
+            return Err(Error::Other(format!("the monolithic vehicle records {MONOLITHIC_COLUMNS:?}; the system records {recorded:?}")));
+        }
         let terrain = crate::source::Signal::new(spec, "terrain", sys.experiment.start).map_err(Error::Other)?;
         let mut ride = Direct::<fmu_ride::RideFmu>::default();
         let mut seat = Direct::<fmu_seat::SeatFmu>::default();
@@ -380,14 +385,14 @@ impl Monolithic {
         self.ride.initialize(self.start)?;
         let width = MONOLITHIC_COLUMNS.len() + 1;
         let mut rec = Vec::with_capacity((self.steps + 1) * width);
-        let row = |rec: &mut Vec<f64>, t: f64, ride: &fmu_ride::RideFmu, seat: &fmu_seat::SeatFmu| {
-            rec.extend_from_slice(&[t, floor_z(ride), force(seat), cab_a(ride), op_a(seat)]);
+        let row = |rec: &mut Vec<f64>, t: f64, tv: &[f64; 4], ride: &fmu_ride::RideFmu, seat: &fmu_seat::SeatFmu| {
+            rec.extend_from_slice(&[t, tv[0], tv[1], tv[2], tv[3], floor_z(ride), floor_v(ride), force(seat), cab_a(ride), op_a(seat)]);
         };
-        row(&mut rec, self.start, &self.ride.model, &self.seat.model);
+        row(&mut rec, self.start, &tv, &self.ride.model, &self.seat.model);
         for k in 0..self.steps {
             let t = self.start + k as f64 * self.step;
-            self.terrain.evaluate_values(t, &mut tv);
-            // Jacobi: every input from the values at t_k, then both models step.
+            // Jacobi: every input from the values at t_k (the terrain's evaluated for the row at
+            // t_k), then both models step.
             let (z, v, f) = (floor_z(&self.ride.model), floor_v(&self.ride.model), force(&self.seat.model));
             for (set, x) in ride_in.iter().zip(tv) {
                 set(&mut self.ride.model, x);
@@ -397,7 +402,9 @@ impl Monolithic {
             seat_v(&mut self.seat.model, v);
             self.ride.step(t, self.step)?;
             self.seat.step(t, self.step)?;
-            row(&mut rec, self.start + (k + 1) as f64 * self.step, &self.ride.model, &self.seat.model);
+            let t1 = self.start + (k + 1) as f64 * self.step;
+            self.terrain.evaluate_values(t1, &mut tv);
+            row(&mut rec, t1, &tv, &self.ride.model, &self.seat.model);
         }
         Ok(rec)
     }
@@ -867,7 +874,7 @@ fn transit(opts: &Options, t: &mut Table) -> Result<f64> {
         .position(|(n, _)| n == "seat.operator.a")
         .ok_or_else(|| Error::Other("transit12.toml records seat.operator.a".into()))?;
     let a_master = rms(b_rec.column(&cols[j].0).unwrap_or_default().into_iter());
-    let a_mono = rms(column(&m_rec, w, 4));
+    let a_mono = rms(column(&m_rec, w, 1 + MONOLITHIC_COLUMNS.iter().position(|c| *c == "seat.operator.a").expect("recorded")));
     // The minimal loop must compute the same vehicle as the master (else its time is not the
     // time inside the same FMUs): same Jacobi schedule, so the same numbers.
     let (_, f_rec) = time_master(&three)?;
@@ -883,10 +890,18 @@ fn transit(opts: &Options, t: &mut Table) -> Result<f64> {
         format!("{:.3e}", (a_three - a_direct).abs() / a_three),
         format!("relative difference ({a_three:.5} vs {a_direct:.5} m/s2)"),
     );
+    // Every recorded value, every step: the same recording, so the time difference is the coupling's.
+    let mut worst: f64 = 0.0;
+    for (j, name) in MONOLITHIC_COLUMNS.iter().enumerate() {
+        let master = b_rec.column(name).unwrap_or_default();
+        let scale = master.iter().fold(0.0_f64, |m, x| m.max(x.abs())).max(f64::MIN_POSITIVE);
+        let diff = master.iter().zip(column(&m_rec, w, j + 1)).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        worst = worst.max(if master.len() * w == m_rec.len() { diff / scale } else { f64::INFINITY });
+    }
     t.row(
         "cross-check: operator rms, master vs monolithic",
         format!("{:.3e}", (a_master - a_mono).abs() / a_master),
-        format!("relative difference ({a_master:.5} vs {a_mono:.5} m/s2)"),
+        format!("relative difference ({a_master:.5} vs {a_mono:.5} m/s2); all {} recorded columns, every step: largest difference {worst:.1e} of the column's peak", MONOLITHIC_COLUMNS.len()),
     );
     Ok(f_s)
 }
