@@ -140,9 +140,8 @@ impl Inputs {
         let th = &self.thesis;
         let (s0, n1, n2) = (th.f64(&["track", "S_g_omega_0"])?, th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?);
         let omega0 = 1.0 / (2.0 * std::f64::consts::PI);
-        let pivot = (TRANSIT_BAND.0 * TRANSIT_BAND.1).sqrt() / (th.f64(&["track", "speed_kmh"])? / 3.6);
         let e = &self.excitation;
-        let level = e.track[(m == Machine::SixCyl) as usize] * (pivot / omega0).powf(e.track_n2 - n2);
+        let level = e.track[(m == Machine::SixCyl) as usize] * (track_pivot(th)? / omega0).powf(e.track_n2 - n2);
         Ok(fmu_ride::analysis::track_psd(s0 * level, n1, e.track_n2, speed))
     }
     pub fn machine(&self, m: Machine) -> (&RideParams, &SeatLinear) {
@@ -151,6 +150,12 @@ impl Inputs {
             Machine::SixCyl => (&self.p6, &self.s6),
         }
     }
+}
+
+/// Where a calibrated track slope turns (cycle/m): the transit band's geometric centre at the
+/// table speed.
+fn track_pivot(th: &Thesis) -> Result<f64, String> {
+    Ok((TRANSIT_BAND.0 * TRANSIT_BAND.1).sqrt() / (th.f64(&["track", "speed_kmh"])? / 3.6))
 }
 
 /// The thesis's printed spectra: ISO classes at their geometric means, the track as identified.
@@ -277,7 +282,7 @@ pub fn transit(inp: &Inputs, m: Machine) -> Result<Table, String> {
         target: true,
         rows,
         notes: vec![
-            format!("Input: the identified track of section 4.2.2 (S_g(Omega_0) = {s0} m^3, N1 = {}, printed N2 = {}) with the calibrated slope N2 = {n2:.2} above Omega_0 and the calibrated level {level:.3} for this machine, applied at the transit band's centre ({:.2} cycle/m at the table speed) about which the slope turns. The thesis identifies one mean track spectrum from both vehicles' drum responses (Figure 4-2), its Eq 4.2 and its text disagree on the slope (1.5 vs 4.0), and it does not say whether Tables 4-4/4-5 used a spectrum per machine. Sensitivity: every rms scales with the square root of the level; the single level that would best fit this table's vertical and pitch model cells alone is {:.2} x the one used (rms x {k:.2}).", th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?, (TRANSIT_BAND.0 * TRANSIT_BAND.1).sqrt() / (th.f64(&["track", "speed_kmh"])? / 3.6), k * k),
+            format!("Input: the identified track of section 4.2.2 (S_g(Omega_0) = {s0} m^3, N1 = {}, printed N2 = {}) with the calibrated slope N2 = {n2:.2} above Omega_0 and the calibrated level {level:.3} for this machine, applied at the transit band's centre ({:.2} cycle/m at the table speed) about which the slope turns. The thesis identifies one mean track spectrum from both vehicles' drum responses (Figure 4-2), its Eq 4.2 and its text disagree on the slope (1.5 vs 4.0), and it does not say whether Tables 4-4/4-5 used a spectrum per machine. Sensitivity: every rms scales with the square root of the level; the single level that would best fit this table's vertical and pitch model cells alone is {:.2} x the one used (rms x {k:.2}).", th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?, track_pivot(th)?, k * k),
             format!("Bounce-pitch correlation at the body c.g. implied by the z_ff, z_a and phi_b cells through rigid-body kinematics (z_ff = z - l_d phi, z_a = z + l_t phi): {corr}. The stiff drum mounts put the front frame on the second body mode (4.9 Hz) and the soft rear tires put the axle on the first (1.7 Hz), so the ratio z_ff/z_a, and with it this correlation, is set by how the track spectrum weights 4.9 Hz against 1.7 Hz: with the printed N2 = 4 ours is near zero (z_ff/z_a = 1.0 against the thesis's 1.6-1.9); a slope near 3 gives the thesis's ratio (REPRODUCTION.md, track slope)."),
             format!("Measured values (not compared; the model columns are the targets):\n\n{measured_cmp}"),
         ],
