@@ -37,8 +37,8 @@ pub const UNKNOWNS: [Unknown; 22] = [
     Unknown { name: "platform_z", lo: -1.2, hi: 0.3, why: "platform IMU above the cab c.g., m (on the floor: about -h_cm)" },
     Unknown { name: "pad_height", lo: 0.3, hi: 0.7, why: "seat-pad accelerometer above the floor at the seat point, m (seated operator, cushion top)" },
     Unknown { name: "road", lo: 0.5, hi: 2.0, why: "ISO 8608 class level over its geometric mean (a class spans x0.5..x2), Tables 5-1..5-6" },
-    Unknown { name: "track4", lo: 0.5, hi: 2.0, why: "4cyl track level over the identified S_g(Omega_0) (Figure 4-1: the machines' spectra differ below 0.4 cycle/m)" },
-    Unknown { name: "track6", lo: 0.5, hi: 2.0, why: "6cyl track level over the identified S_g(Omega_0)" },
+    Unknown { name: "track4", lo: 0.5, hi: 2.0, why: "4cyl track level over the identified spectrum, at the slope's pivot (Figure 4-1: the machines' spectra differ below 0.4 cycle/m)" },
+    Unknown { name: "track6", lo: 0.5, hi: 2.0, why: "6cyl track level over the identified spectrum, at the slope's pivot" },
     Unknown { name: "track_n2", lo: 1.5, hi: 4.0, why: "slope N2 of the track spectrum above Omega_0 (both machines): section 4.2.2's log-linear fit gives 4.0, its Eq 4.2 prints 1.5; the levels pivot at the transit band's centre" },
 ];
 
