@@ -13,6 +13,18 @@ pub struct Iso8608 {
     pub gd_n0: Vec<f64>,
 }
 
+/// The two-slope road classes of the thesis's Eq 1.9 (`data/terrain.toml` [two_slope_classes]).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct TwoSlopeClasses {
+    /// cycle/m
+    pub n0: f64,
+    pub w1: f64,
+    pub w2: f64,
+    pub classes: Vec<String>,
+    /// m^3
+    pub s0: Vec<f64>,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 pub struct Track {
     pub n0: f64,
@@ -46,6 +58,7 @@ pub struct Vehicle {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct TerrainData {
     pub iso8608: Iso8608,
+    pub two_slope_classes: TwoSlopeClasses,
     pub track: Track,
     pub plank: PlankData,
     pub realisation: Realisation,
@@ -59,6 +72,9 @@ impl TerrainData {
         let d: TerrainData = toml::from_str(text).map_err(|e| e.to_string())?;
         if d.iso8608.classes.len() != d.iso8608.gd_n0.len() {
             return Err("[iso8608]: classes and gd_n0 differ in length".into());
+        }
+        if d.two_slope_classes.classes.len() != d.two_slope_classes.s0.len() {
+            return Err("[two_slope_classes]: classes and s0 differ in length".into());
         }
         Ok(d)
     }

@@ -44,6 +44,14 @@ impl Spectrum {
         Spectrum::iso8608(i)
     }
 
+    /// A road class ("A".."H") of the two-slope classification the thesis states (Eq 1.9,
+    /// N1 = 2.0, N2 = 1.5 at n0 = 1/(2 pi) cycle/m) at its geometric-mean level.
+    pub fn two_slope_class(letter: &str) -> Result<Spectrum, ParamError> {
+        let c = &terrain_data().two_slope_classes;
+        let i = c.classes.iter().position(|k| k.eq_ignore_ascii_case(letter)).ok_or_else(|| param_error("class", letter, "one of A..H"))?;
+        Spectrum::two_slope(c.n0, c.s0[i], c.w1, c.w2)
+    }
+
     /// The identified test track of section 4.2.2 (N1 = 3, N2 = 4, S_g(Omega_o) = 4e-4).
     pub fn test_track() -> Spectrum {
         let t = terrain_data().track;

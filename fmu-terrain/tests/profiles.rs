@@ -54,6 +54,14 @@ fn spectrum_forms_and_conversions() {
     assert!((c.density(1.0) - 256e-6 / 100.0).abs() < 1e-18);
     // Omega = 1 rad/m: Gd(Omega0) = 2 pi n0^2 Gd(n0) (shared reference note).
     assert!((c.angular_density(1.0) - 2.0 * PI * 0.01 * 256e-6).abs() < 1e-15);
+    // The thesis's two-slope classes (Eq 1.9): C at 64e-6 m^3 at 1/(2 pi) cycle/m, slope 1.5
+    // above (x 2^-1.5 per octave), 2.0 below, x4 per class.
+    let c2 = Spectrum::two_slope_class("C").unwrap();
+    assert_eq!(c2.density(1.0 / (2.0 * PI)), 64e-6);
+    assert!((c2.density(2.0 / (2.0 * PI)) - 64e-6 * 2f64.powf(-1.5)).abs() < 1e-18);
+    assert!((c2.density(0.5 / (2.0 * PI)) - 64e-6 * 4.0).abs() < 1e-18);
+    assert_eq!(Spectrum::two_slope_class("d").unwrap().s0, 4.0 * c2.s0);
+    assert!(Spectrum::two_slope_class("Z").unwrap_err().to_string().contains("A..H"));
     let t = Spectrum::test_track();
     assert_eq!(t.density(t.n0), 4e-4);
     assert!((t.density(2.0 * t.n0) - 4e-4 / 16.0).abs() < 1e-18);
