@@ -36,10 +36,10 @@ pub const UNKNOWNS: [Unknown; 22] = [
     Unknown { name: "platform_x", lo: -0.6, hi: 0.6, why: "platform IMU ahead of the cab c.g., m (on the platform floor near the seat, 'close to cab c.g.')" },
     Unknown { name: "platform_z", lo: -1.2, hi: 0.3, why: "platform IMU above the cab c.g., m (on the floor: about -h_cm)" },
     Unknown { name: "pad_height", lo: 0.3, hi: 0.7, why: "seat-pad accelerometer above the floor at the seat point, m (seated operator, cushion top)" },
-    Unknown { name: "road", lo: 0.5, hi: 2.0, why: "ISO 8608 class level over its geometric mean (a class spans x0.5..x2), Tables 5-1..5-6" },
+    Unknown { name: "road", lo: 0.5, hi: 2.0, why: "road class level over its geometric mean (a class spans x0.5..x2; the two-slope classes of Eq 1.9), Tables 5-1..5-6" },
     Unknown { name: "track4", lo: 0.5, hi: 2.0, why: "4cyl track level over the identified spectrum, at the slope's pivot (Figure 4-1: the machines' spectra differ below 0.4 cycle/m)" },
     Unknown { name: "track6", lo: 0.5, hi: 2.0, why: "6cyl track level over the identified spectrum, at the slope's pivot" },
-    Unknown { name: "track_n2", lo: 1.5, hi: 4.0, why: "slope N2 of the track spectrum above Omega_0 (both machines): section 4.2.2's log-linear fit gives 4.0, its Eq 4.2 prints 1.5; the levels pivot at the transit band's centre" },
+    Unknown { name: "track_n2", lo: 1.5, hi: 4.0, why: "slope N2 of the track spectrum above Omega_0 (both machines): section 4.2.2's log-linear fit gives 4.0; its Eq 4.2 prints 1.5, the road classes' slope (Eq 1.9); the levels pivot at the transit band's centre" },
 ];
 
 fn value(x: &[f64], name: &str) -> f64 {
@@ -130,7 +130,8 @@ pub struct Calibration {
     pub starts: usize,
     pub evaluations: usize,
     pub x: Vec<f64>,
-    /// Best rms ln(ours/thesis) of each model table fitted alone (table id, value).
+    /// Lowest rms ln(ours/thesis) of each model table fitted alone, by a global search (table
+    /// id, value).
     pub alone: Vec<(String, f64)>,
 }
 
@@ -182,7 +183,7 @@ impl Calibration {
         for (u, x) in UNKNOWNS.iter().zip(&self.x) {
             let _ = writeln!(s, "{} = {{ value = {x:?}, lo = {}, hi = {}, at_bound = {}, why = \"{}\" }}", u.name, u.lo, u.hi, at_bound(u, *x), u.why);
         }
-        let _ = writeln!(s, "\n# Best rms ln(ours/thesis) of each table fitted alone from the joint optimum.\n[alone]");
+        let _ = writeln!(s, "\n# Lowest rms ln(ours/thesis) of each table fitted alone (global search, other tables ignored).\n[alone]");
         for (id, r) in &self.alone {
             let _ = writeln!(s, "\"{id}\" = {r:.5}");
         }
@@ -191,6 +192,6 @@ impl Calibration {
 
     /// Provenance text of a value this calibration set.
     pub fn source(&self, what: &str) -> String {
-        format!("calibrated by `{}` (seed {}, {} starts): joint fit of Tables 4-2..4-5, 5-1..5-6 within physical bounds, data/calibration.toml; {what}", self.command, self.seed, self.starts)
+        format!("calibrated by `{}` (seed {}, {} local starts and a global one): joint fit of Tables 4-2..4-5, 5-1..5-6 within physical bounds, data/calibration.toml; {what}", self.command, self.seed, self.starts)
     }
 }

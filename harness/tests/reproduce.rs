@@ -127,3 +127,22 @@ fn table_5_4_s_softer_cushion_attenuates_the_floor_as_the_thesis_s() {
         assert!(ours < 1.0 && (ours / thesis - 1.0).abs() < 0.15, "{seat}: seat/floor {ours:.3} vs the thesis's {thesis:.3}");
     }
 }
+
+/// Table 5-1's speed trend fixes the road's slope: a linear vehicle's rms grows as
+/// v^((N2-1)/2) but for the wheelbase filter. The thesis's vertical and pitch cells grow as
+/// v^0.24 (10/5 km/h: 1.19 = 2^0.25); the adopted two-slope classes of its Eq 1.9 (N2 = 1.5)
+/// give the same, ISO 8608's waviness form (w = 2) about v^0.5. The exponent does not depend on
+/// the level, so this holds whatever the calibration.
+#[test]
+fn table_5_1_s_speed_trend_is_the_two_slope_road_s() {
+    use reproduce::tables::{RoadClasses, speed_trend};
+    let inp = inputs();
+    let (thesis, adopted) = speed_trend(&inp, RoadClasses::TwoSlope).unwrap();
+    let (_, iso) = speed_trend(&inp, RoadClasses::Iso8608).unwrap();
+    assert!((thesis - 0.24).abs() < 0.01, "thesis exponent {thesis}");
+    assert!((adopted - thesis).abs() < 0.03, "two-slope classes: v^{adopted:.3} against the thesis's v^{thesis:.3}");
+    assert!(iso - thesis > 0.2, "ISO 8608 w = 2: v^{iso:.3}, expected about v^0.5");
+    // Same classes: the two-slope form's class C is its printed geometric mean at 1/(2 pi).
+    let c = RoadClasses::TwoSlope.spectrum("C").unwrap();
+    assert_eq!((c.w1, c.w2, c.s0), (2.0, 1.5, 64e-6));
+}

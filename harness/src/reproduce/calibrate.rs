@@ -9,8 +9,9 @@
 //!
 //! Objective: sum over the nine tables of the squared rms of ln(ours/thesis), plus the squared
 //! excess of every cell over its tolerance, plus the modes' excess over issue 3's 3% band.
-//! Nelder-Mead in the unit cube of the bounds from the identified point and seeded random
-//! starts (reproducible).
+//! Searched in the unit cube of the bounds: Nelder-Mead from the identified point and seeded
+//! random starts, and one differential-evolution (global) start polished by Nelder-Mead; all
+//! seeded, so the fit is reproducible.
 
 use super::linear::GRID_DIVISOR;
 use super::tables::{self, Inputs, Table};
@@ -122,17 +123,20 @@ fn to_x(u: &[f64]) -> Vec<f64> {
     u.iter().zip(&UNKNOWNS).map(|(u, k)| k.lo + u.clamp(0.0, 1.0) * (k.hi - k.lo)).collect()
 }
 
-fn objective(base: &Inputs, u: &[f64], only: Option<&str>) -> f64 {
-    let inp = base.calibrated(&to_x(u));
-    let t = match only {
-        None => target_tables(&inp),
-        Some(id) => single_table(&inp, id).map(|t| vec![t]),
-    };
-    t.map_or(f64::INFINITY, |t| objective_of(&t))
+fn objective(base: &Inputs, u: &[f64]) -> f64 {
+    target_tables(&base.calibrated(&to_x(u))).map_or(f64::INFINITY, |t| objective_of(&t))
 }
 
+/// Table `id`'s rms ln(ours/thesis) at the unit-cube point `u`.
+fn rms_alone(base: &Inputs, u: &[f64], id: &str) -> Option<f64> {
+    single_table(&base.calibrated(&to_x(u)), id).ok()?.rms_log()
+}
+
+/// Members of the differential evolution (3 per unknown).
+const DE_POPULATION: usize = 3 * UNKNOWNS.len();
+
 /// Nelder-Mead on the unit cube (points clamped), `evals` objective evaluations at most.
-fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64], step: f64, evals: usize) -> (Vec<f64>, f64, usize) {
+pub fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64], step: f64, evals: usize) -> (Vec<f64>, f64, usize) {
     let n = start.len();
     let clamp = |v: Vec<f64>| v.into_iter().map(|x| x.clamp(0.0, 1.0)).collect::<Vec<f64>>();
     let mut pts: Vec<Vec<f64>> = vec![clamp(start.to_vec())];
@@ -190,6 +194,57 @@ fn uniform(state: &mut u64) -> f64 {
     (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
 }
 
+/// Differential evolution (DE/rand/1/bin, F = 0.6, CR = 0.9) on the unit cube: a global search,
+/// `pop` members from `seeds` (kept as given) and seeded uniform points, until `evals`
+/// evaluations. Each generation's trials are drawn before any is evaluated and evaluated in
+/// parallel, so the result does not depend on the number of threads.
+pub fn differential_evolution(f: &(dyn Fn(&[f64]) -> f64 + Sync), n: usize, pop: usize, seeds: &[Vec<f64>], evals: usize, seed: u64) -> (Vec<f64>, f64, usize) {
+    let mut st = seed.max(1);
+    let pop = pop.max(4);
+    let mut xs: Vec<Vec<f64>> = seeds.iter().take(pop).cloned().collect();
+    while xs.len() < pop {
+        xs.push((0..n).map(|_| uniform(&mut st)).collect());
+    }
+    let mut fs: Vec<f64> = xs.par_iter().map(|x| f(x)).collect();
+    let mut used = pop;
+    while used + pop <= evals {
+        let trials: Vec<Vec<f64>> = (0..pop)
+            .map(|i| {
+                let mut pick = |not: &[usize]| loop {
+                    let k = (uniform(&mut st) * pop as f64) as usize % pop;
+                    if !not.contains(&k) {
+                        break k;
+                    }
+                };
+                let a = pick(&[i]);
+                let b = pick(&[i, a]);
+                let c = pick(&[i, a, b]);
+                let forced = (uniform(&mut st) * n as f64) as usize % n;
+                (0..n)
+                    .map(|j| {
+                        if j == forced || uniform(&mut st) < 0.9 {
+                            // Reflect a mutant that leaves the cube back inside it.
+                            let v = xs[a][j] + 0.6 * (xs[b][j] - xs[c][j]);
+                            if v < 0.0 { -v.max(-1.0) } else if v > 1.0 { 2.0 - v.min(2.0) } else { v }
+                        } else {
+                            xs[i][j]
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let ft: Vec<f64> = trials.par_iter().map(|x| f(x)).collect();
+        used += pop;
+        for (i, (t, v)) in trials.into_iter().zip(ft).enumerate() {
+            if v <= fs[i] {
+                (xs[i], fs[i]) = (t, v);
+            }
+        }
+    }
+    let best = (0..pop).min_by(|a, b| fs[*a].total_cmp(&fs[*b])).unwrap_or(0);
+    (xs[best].clone(), fs[best], used)
+}
+
 /// A fitted calibration and how it scores.
 pub struct Fit {
     pub calibration: Calibration,
@@ -218,25 +273,30 @@ pub fn calibrate(base: &Inputs, starts: usize, evals: usize, seed: u64, command:
         inits.push((0..UNKNOWNS.len()).map(|_| uniform(&mut st)).collect());
     }
     let previous = GRID_DIVISOR.swap(8, Ordering::Relaxed);
-    let runs: Vec<(Vec<f64>, f64, usize)> = inits.par_iter().map(|u| {
-        let f = |v: &[f64]| objective(base, v, None);
+    let f = |v: &[f64]| objective(base, v);
+    let mut runs: Vec<(Vec<f64>, f64, usize)> = inits.par_iter().map(|u| {
         // A restart from the best point found tightens the simplex after the first descent.
         let (u1, _, e1) = nelder_mead(&f, u, 0.2, evals / 2);
         let (u2, j2, e2) = nelder_mead(&f, &u1, 0.05, evals / 2);
         (u2, j2, e1 + e2)
     }).collect();
+    // One global start besides the local ones: differential evolution over the whole cube
+    // (the identified point among its members), polished by the local search.
+    let (ug, _, eg) = differential_evolution(&f, UNKNOWNS.len(), DE_POPULATION, &[u0.clone()], evals, seed ^ 0xDE);
+    let (ug, jg, ep) = nelder_mead(&f, &ug, 0.05, evals / 2);
+    runs.push((ug, jg, eg + ep));
     let best = runs.iter().min_by(|a, b| a.1.total_cmp(&b.1)).ok_or("no calibration start")?;
-    // Each table fitted alone from the joint optimum: if a table cannot reach the target even
-    // when the others are ignored, the joint target is out of reach in these bounds (as far as
-    // a local search from the joint optimum finds).
+    // Each table's lowest rms alone: a relaxation (the other tables, the cell tolerances and the
+    // modes ignored; only the bounds kept), searched globally (differential evolution with the
+    // joint optimum among its members, then the local search from its best). A table whose
+    // lowest rms alone is above the target cannot meet it jointly, as far as this search finds.
     let alone: Vec<(String, f64)> = TARGET_IDS
-        .par_iter()
+        .iter()
         .map(|id| {
-            let f = |v: &[f64]| objective(base, v, Some(id));
-            let (u1, _, _) = nelder_mead(&f, &best.0, 0.2, evals / 4);
-            let (u2, _, _) = nelder_mead(&f, &u1, 0.05, evals / 4);
-            let rms = single_table(&base.calibrated(&to_x(&u2)), id).ok().and_then(|t| t.rms_log()).unwrap_or(f64::NAN);
-            (id.to_string(), rms)
+            let f = |v: &[f64]| rms_alone(base, v, id).map_or(f64::INFINITY, |r| r * r);
+            let (u1, _, _) = differential_evolution(&f, UNKNOWNS.len(), DE_POPULATION, &[best.0.clone()], evals, seed ^ 0xA1);
+            let (_, j2, _) = nelder_mead(&f, &u1, 0.05, evals / 2);
+            (id.to_string(), j2.sqrt())
         })
         .collect();
     GRID_DIVISOR.store(previous, Ordering::Relaxed);
@@ -251,4 +311,28 @@ pub fn markdown(c: &Calibration, identified: &[f64]) -> String {
         let _ = writeln!(s, "| {} | {x0:.4} | {x:.4} | [{}, {}] | {} | {} |", u.name, u.lo, u.hi, if at_bound(u, *x) { "**yes**: the tables pull it to the physical limit" } else { "no" }, u.why);
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two basins in 6 dimensions: a local minimum of 0.05 at 0.8 in every coordinate, where a
+    /// seed member starts, and the global minimum 0 at 0.2. The global search must leave the seed's
+    /// basin for the other, the same on any number of threads.
+    #[test]
+    fn differential_evolution_finds_the_global_basin_reproducibly() {
+        let d = |u: &[f64], c: f64| u.iter().map(|x| (x - c).powi(2)).sum::<f64>();
+        let f = |u: &[f64]| d(u, 0.2).min(0.05 + d(u, 0.8));
+        let (u, v, used) = differential_evolution(&f, 6, 36, &[vec![0.8; 6]], 36 * 200, 7);
+        assert!(v < 1e-8, "minimum {v} at {u:?}");
+        assert!(u.iter().all(|x| (x - 0.2).abs() < 1e-4), "{u:?}");
+        assert!(used <= 36 * 200);
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let (u1, v1, _) = one.install(|| differential_evolution(&f, 6, 36, &[vec![0.8; 6]], 36 * 200, 7));
+        assert_eq!((u1, v1), (u, v));
+        // A seed member is kept: a budget of one generation returns the better of it and the rest.
+        let g = |u: &[f64]| u.iter().map(|x| (x - 0.9).powi(2)).sum::<f64>();
+        assert_eq!(differential_evolution(&g, 6, 36, &[vec![0.9; 6]], 36, 7).1, 0.0);
+    }
 }

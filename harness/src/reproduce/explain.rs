@@ -24,7 +24,7 @@ pub struct Probe {
 pub const PROBE_CELLS: [&str; 7] = ["5-1 fore-aft a", "5-1 vertical a", "5-1 pitch a", "5-4 seat a", "4-5 z_h", "4-5 phi_c", "4-5 x_c"];
 
 fn cells(inp: &Inputs, p: &RideParams, s: &SeatLinear) -> Result<[f64; 7], String> {
-    let op = Operating { th: &inp.thesis, road: inp.excitation.road };
+    let op = Operating::of(inp);
     let floor = op.floor(p, s, 10.0, "C")?;
     let seat = op.at(p, s, 10.0, "C", &[("seat.z", Weighting::Wk)])?;
     let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
@@ -163,7 +163,7 @@ pub fn identification(_inp: &Inputs, tables: &[Table]) -> Result<String, String>
         ("vehicle cushion k_h, c_h (Tables 4-2..4-5, floor tables)", "k_h from the z_h mode; c_h assumption zeta 0.25", "Tables 4-4/4-5 z_h together with the z_h mode; zeta_h also by Table 5-4"),
         ("Table 5-4's softer cushion", "-", "Table 4-1's k_h = 22 kN/m as printed (section 5.2.3: 'an unsuspended seat comprising a softer cushion'), the vehicle cushion's zeta_h"),
         ("longitudinal stiffness ratios and damping", "x_b, x_e, x_c modes (12-DOF); damping with the vertical c/k", "fore-aft columns of Tables 4-4/4-5, 5-1..5-6"),
-        ("road levels behind Table 5-1", "ISO 8608 geometric means (interpretation)", "one level factor for all classes (Tables 5-1..5-6)"),
+        ("road classes behind Table 5-1", "the two-slope classes of Eq 1.9 (N2 = 1.5, confirmed by the speed trend) at their geometric means (interpretation)", "one level factor for all classes (Tables 5-1..5-6)"),
         ("track spectrum per machine", "the printed one for both (N1 = 3, N2 = 4)", "one level factor per machine and one slope N2 above Omega_0 (Tables 4-4/4-5: z_ff against z_a sets the slope)"),
         ("drum mass, articulation geometry (Tables 5-6/5-7)", "interpretations stated under the tables", "not calibrated"),
     ] {

@@ -158,7 +158,7 @@ fn track_pivot(th: &Thesis) -> Result<f64, String> {
     Ok((TRANSIT_BAND.0 * TRANSIT_BAND.1).sqrt() / (th.f64(&["track", "speed_kmh"])? / 3.6))
 }
 
-/// The thesis's printed spectra: ISO classes at their geometric means, the track as identified.
+/// The thesis's printed spectra: road classes at their geometric means, the track as identified.
 pub fn nominal_excitation(th: &Thesis) -> Result<Excitation, String> {
     Ok(Excitation { road: 1.0, track: [1.0, 1.0], track_n2: th.f64(&["track", "N2"])? })
 }
@@ -282,7 +282,7 @@ pub fn transit(inp: &Inputs, m: Machine) -> Result<Table, String> {
         target: true,
         rows,
         notes: vec![
-            format!("Input: the identified track of section 4.2.2 (S_g(Omega_0) = {s0} m^3, N1 = {}, printed N2 = {}) with the calibrated slope N2 = {n2:.2} above Omega_0 and the calibrated level {level:.3} for this machine, applied at the transit band's centre ({:.2} cycle/m at the table speed) about which the slope turns. The thesis identifies one mean track spectrum from both vehicles' drum responses (Figure 4-2), its Eq 4.2 and its text disagree on the slope (1.5 vs 4.0), and it does not say whether Tables 4-4/4-5 used a spectrum per machine. Sensitivity: every rms scales with the square root of the level; the single level that would best fit this table's vertical and pitch model cells alone is {:.2} x the one used (rms x {k:.2}).", th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?, track_pivot(th)?, k * k),
+            format!("Input: the identified track of section 4.2.2 (S_g(Omega_0) = {s0} m^3, N1 = {}, printed N2 = {}) with the calibrated slope N2 = {n2:.2} above Omega_0 and the calibrated level {level:.3} for this machine, applied at the transit band's centre ({:.2} cycle/m at the table speed) about which the slope turns. The thesis identifies one mean track spectrum from both vehicles' drum responses (Figure 4-2), its Eq 4.2 prints the road classes' exponents (2.0/1.5, as its Eq 1.9) where its text gives the track's fitted 3.0/4.0, and it does not say whether Tables 4-4/4-5 used a spectrum per machine. Sensitivity: every rms scales with the square root of the level; the single level that would best fit this table's vertical and pitch model cells alone is {:.2} x the one used (rms x {k:.2}).", th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?, track_pivot(th)?, k * k),
             format!("Bounce-pitch correlation at the body c.g. implied by the z_ff, z_a and phi_b cells through rigid-body kinematics (z_ff = z - l_d phi, z_a = z + l_t phi): {corr}. The stiff drum mounts put the front frame on the second body mode (4.9 Hz) and the soft rear tires put the axle on the first (1.7 Hz), so the ratio z_ff/z_a, and with it this correlation, is set by how the track spectrum weights 4.9 Hz against 1.7 Hz: with the printed N2 = 4 ours is near zero (z_ff/z_a = 1.0 against the thesis's 1.6-1.9); a slope near 3 gives the thesis's ratio (REPRODUCTION.md, track slope)."),
             format!("Measured values (not compared; the model columns are the targets):\n\n{measured_cmp}"),
         ],
@@ -297,14 +297,53 @@ pub fn bounce_pitch_correlation(z_ff: f64, z_a: f64, phi: f64, l_d: f64, l_t: f6
     c / (var_z.max(0.0).sqrt() * phi)
 }
 
-/// The four vehicle figures used by Tables 5-2..5-8: 12-DOF 6cyl, class C, 10 km/h, floor.
-pub struct Operating<'a> {
-    pub th: &'a Thesis,
-    pub road: f64,
+/// The road classes behind Tables 5-1..5-8, whose levels and form the thesis does not print.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RoadClasses {
+    /// Adopted: the classification the thesis states (Eq 1.9, Figure 1-11): two slopes
+    /// N1 = 2.0, N2 = 1.5 about 1/(2 pi) cycle/m (the exponents its Eq 4.2 prints). Table 5-1's
+    /// speed trend confirms N2 (rms ~ v^((N2-1)/2), see [`speed_exponent`]).
+    TwoSlope,
+    /// ISO 8608's waviness form (w = 2 at 0.1 cycle/m): the sensitivity case.
+    Iso8608,
 }
 
-impl Operating<'_> {
-    /// a and a_w on the floor axes for a vehicle at `speed_kmh` on ISO class `class`.
+impl RoadClasses {
+    pub fn spectrum(self, class: &str) -> Result<Spectrum, String> {
+        match self {
+            RoadClasses::TwoSlope => Spectrum::two_slope_class(class),
+            RoadClasses::Iso8608 => Spectrum::iso8608_letter(class),
+        }
+        .map_err(|e| e.to_string())
+    }
+    fn describe(self) -> Result<String, String> {
+        let c = self.spectrum("C")?;
+        Ok(match self {
+            RoadClasses::TwoSlope => format!("the two-slope classes of the thesis's Eq 1.9 (n0 = 1/(2 pi) = {:.4} cycle/m, N1 = {}, N2 = {}; class C S_g(n0) = {:e} m^3, the geometric mean of its range)", c.n0, c.w1, c.w2, c.s0),
+            RoadClasses::Iso8608 => format!("ISO 8608's waviness form (n0 = {} cycle/m, w = {}; class C Gd(n0) = {:e} m^3)", c.n0, c.w1, c.s0),
+        })
+    }
+}
+
+/// The vehicle figures of Tables 5-1..5-8: 12-DOF 6cyl on a road class, floor (or seat) sensors.
+pub struct Operating<'a> {
+    pub th: &'a Thesis,
+    /// Level factor on every class's geometric-mean PSD (the calibrated `road`).
+    pub road: f64,
+    pub classes: RoadClasses,
+}
+
+impl<'a> Operating<'a> {
+    /// The adopted road for these inputs.
+    pub fn of(inp: &'a Inputs) -> Self {
+        Operating { th: &inp.thesis, road: inp.excitation.road, classes: RoadClasses::TwoSlope }
+    }
+    /// Temporal PSD (per Hz) of road class `class` at `v` m/s.
+    pub fn road_psd(&self, class: &str, v: f64) -> Result<impl Fn(f64) -> f64 + use<>, String> {
+        let (spec, road) = (self.classes.spectrum(class)?, self.road);
+        Ok(move |f: f64| road * spec.temporal_density_hz(f, v))
+    }
+    /// a and a_w on the floor axes for a vehicle at `speed_kmh` on road class `class`.
     pub fn floor(&self, p: &RideParams, s: &SeatLinear, speed_kmh: f64, class: &str) -> Result<Vec<(f64, f64)>, String> {
         self.at(p, s, speed_kmh, class, &FLOOR)
     }
@@ -312,10 +351,7 @@ impl Operating<'_> {
         let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
         let v = speed_kmh / 3.6;
         let tr = Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed: v };
-        let spec = Spectrum::iso8608_letter(class).map_err(|e| e.to_string())?;
-        let road = self.road;
-        let psd = move |f: f64| road * spec.temporal_density_hz(f, v);
-        tr.iso(sensors, &psd, OPERATING_BAND.0, OPERATING_BAND.1)
+        tr.iso(sensors, &self.road_psd(class, v)?, OPERATING_BAND.0, OPERATING_BAND.1)
     }
 }
 
@@ -329,49 +365,101 @@ fn rows_a_aw(label: &str, thesis: &(Vec<f64>, Vec<f64>), ours: &[(f64, f64)], ax
     rows
 }
 
-/// Table 5-1: speeds x ISO 8608 classes, 12-DOF 6cyl, operator-station floor.
-pub fn operating(inp: &Inputs) -> Result<Table, String> {
+/// One unweighted cell of Table 5-1, for the level and speed-trend notes.
+struct SpeedCell {
+    speed_kmh: f64,
+    class: String,
+    /// Index in [`Axis::TABLE5`] (0 fore-aft, 1 vertical, 2 pitch).
+    axis: usize,
+    thesis: f64,
+    ours: f64,
+}
+
+/// Table 5-1's rows on one road-class form at level `road`, and its unweighted cells.
+fn operating_cells(inp: &Inputs, classes: RoadClasses, road: f64) -> Result<(Vec<Row>, Vec<SpeedCell>), String> {
     let th = &inp.thesis;
-    let op = Operating { th, road: inp.excitation.road };
+    let op = Operating { classes, road, ..Operating::of(inp) };
     let t = th.table(&["operating"])?;
     let mut speeds: Vec<(f64, String)> = t.iter().filter(|(_, v)| v.is_table()).filter_map(|(k, _)| first_number(k).map(|s| (s, k.clone()))).collect();
     speeds.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut rows = Vec::new();
-    let mut fit = Vec::new();
+    let (mut rows, mut cells) = (Vec::new(), Vec::new());
     for (speed, key) in &speeds {
         let mut classes: Vec<&String> = th.table(&["operating", key])?.keys().collect();
         classes.sort();
         for class in classes {
             let thesis = th.a_aw(&["operating", key, class])?;
             let ours = op.floor(&inp.p6, &inp.s6, *speed, class)?;
-            for (t, o) in thesis.0.iter().zip(&ours).skip(1) {
-                fit.push((class.clone(), (t / o.0).ln()));
+            for (axis, (t, o)) in thesis.0.iter().zip(&ours).enumerate() {
+                cells.push(SpeedCell { speed_kmh: *speed, class: class.clone(), axis, thesis: *t, ours: o.0 });
             }
             rows.extend(rows_a_aw(&format!("{speed:.0} km/h class {class}"), &thesis, &ours, &Axis::TABLE5));
         }
     }
-    let spec_c = Spectrum::iso8608_letter("C").map_err(|e| e.to_string())?;
-    let mut per_class = String::from("| class | Gd(n0) used, m^3 | level that fits the thesis's vertical+pitch a best (x Gd) |\n|---|---|---|\n");
-    let mut classes: Vec<String> = fit.iter().map(|f| f.0.clone()).collect();
+    Ok((rows, cells))
+}
+
+/// The exponent p of rms a ~ v^p over Table 5-1's speeds, fitted by least squares in log to the
+/// vertical and pitch a cells (thesis, ours). A linear vehicle on a road of slope N2 has
+/// p = (N2 - 1) / 2 but for the wheelbase filter: 0.25 for the two-slope classes, 0.5 for
+/// ISO 8608's w = 2.
+fn speed_exponent(cells: &[SpeedCell]) -> (f64, f64) {
+    let fit = |val: &dyn Fn(&SpeedCell) -> f64| {
+        // Per (class, axis) group, slope of ln(a) against ln(v); groups pooled (same speeds).
+        let vz: Vec<&SpeedCell> = cells.iter().filter(|c| c.axis != 0).collect();
+        let (mut num, mut den) = (0.0, 0.0);
+        for g in &vz {
+            let group: Vec<_> = vz.iter().filter(|c| c.class == g.class && c.axis == g.axis).collect();
+            let mx = group.iter().map(|c| c.speed_kmh.ln()).sum::<f64>() / group.len() as f64;
+            let my = group.iter().map(|c| val(c).ln()).sum::<f64>() / group.len() as f64;
+            num += (g.speed_kmh.ln() - mx) * (val(g).ln() - my);
+            den += (g.speed_kmh.ln() - mx).powi(2);
+        }
+        num / den
+    };
+    (fit(&|c| c.thesis), fit(&|c| c.ours))
+}
+
+/// [`speed_exponent`] of Table 5-1 (thesis, ours) with the road classes `classes`.
+pub fn speed_trend(inp: &Inputs, classes: RoadClasses) -> Result<(f64, f64), String> {
+    Ok(speed_exponent(&operating_cells(inp, classes, inp.excitation.road)?.1))
+}
+
+/// Table 5-1: speeds x road classes, 12-DOF 6cyl, operator-station floor.
+pub fn operating(inp: &Inputs) -> Result<Table, String> {
+    let adopted = RoadClasses::TwoSlope;
+    let (rows, cells) = operating_cells(inp, adopted, inp.excitation.road)?;
+    let mut per_class = String::from("| class | S_g(n0) used, m^3 | level that fits the thesis's vertical+pitch a best (x S_g) |\n|---|---|---|\n");
+    let mut classes: Vec<String> = cells.iter().map(|c| c.class.clone()).collect();
     classes.sort();
     classes.dedup();
     for c in &classes {
-        let l: Vec<f64> = fit.iter().filter(|f| &f.0 == c).map(|f| f.1).collect();
+        let l: Vec<f64> = cells.iter().filter(|x| &x.class == c && x.axis != 0).map(|x| (x.thesis / x.ours).ln()).collect();
         let k = (l.iter().sum::<f64>() / l.len() as f64).exp();
-        let g = Spectrum::iso8608_letter(c).map_err(|e| e.to_string())?.s0;
-        per_class += &format!("| {c} | {g:e} | {:.2} |\n", k * k);
+        per_class += &format!("| {c} | {:e} | {:.2} |\n", adopted.spectrum(c)?.s0, k * k);
     }
-    Ok(Table {
+    let (p_thesis, p_ours) = speed_exponent(&cells);
+    // The other form at the level that fits it best (vertical and pitch a cells, in log).
+    let iso_cells = operating_cells(inp, RoadClasses::Iso8608, 1.0)?.1;
+    let p_iso = speed_exponent(&iso_cells).1;
+    let vp: Vec<f64> = iso_cells.iter().filter(|c| c.axis != 0).map(|c| (c.thesis / c.ours).ln()).collect();
+    let iso_level = (2.0 * vp.iter().sum::<f64>() / vp.len() as f64).exp();
+    let iso_rows = operating_cells(inp, RoadClasses::Iso8608, iso_level)?.0;
+    let iso_rms = Table { id: "5-1", title: String::new(), target: false, rows: iso_rows, notes: vec![] }.rms_log().unwrap_or(f64::NAN);
+    let mut table = Table {
         id: "5-1",
-        title: "Speeds x ISO 8608 road classes, 12-DOF 6cyl, operator-station floor, 0.5-80 Hz (a: Eq 5.1; a_w: Eqs 5.2-5.4 with Wd fore-aft, Wk vertical, We pitch)".into(),
+        title: "Speeds x road classes B, C, D, 12-DOF 6cyl, operator-station floor, 0.5-80 Hz (a: Eq 5.1; a_w: Eqs 5.2-5.4 with Wd fore-aft, Wk vertical, We pitch)".into(),
         target: true,
         rows,
-        notes: vec![
-            format!("Input the thesis does not print: the S_g levels of classes B, C, D. Interpretation: ISO 8608 waviness form at each class's geometric mean (n0 = {} cycle/m, w = {}; class C Gd(n0) = {:e} m^3), i.e. the classes of its Figure 1-11. The thesis's own cells support this: C/B and D/C are 2.0 in every row (PSD x 4 per class, as ISO 8608's geometric means). Sensitivity: within a class ISO 8608 spans half to double the mean PSD, so each cell could lie anywhere in x0.71..x1.41 of ours; the fore-aft/vertical/pitch ratios and the speed trend do not depend on the level.", spec_c.n0, spec_c.w1, spec_c.s0),
-            format!("Level per class that would fit the thesis best (ours at the geometric mean = 1.00):\n\n{per_class}"),
+        notes: vec![],
+    };
+    let adopted_rms = table.rms_log().unwrap_or(f64::NAN);
+    table.notes = vec![
+            format!("Input the thesis does not print: the form and levels of its road classes B, C, D (\"good\", \"average\", \"poor\", section 5.2.2). Interpretation: {}, the classification the thesis itself states (section 1.4), at each class's geometric mean times the calibrated level {:.3}. Evidence: on a road of slope N2 a linear vehicle's rms grows as v^((N2-1)/2) (apart from the wheelbase filter). The thesis's vertical and pitch a cells grow as v^{p_thesis:.2} over 5-15 km/h; ours as v^{p_ours:.2} on these classes, v^{p_iso:.2} on ISO 8608's waviness form (w = 2), which would put the 5 km/h cells about {:.0}% low against the 15 km/h ones. The thesis's cells also have C/B = D/C = 2.0 in every row (PSD x 4 per class), as both forms do.", adopted.describe()?, inp.excitation.road, 100.0 * (1.0 - 3f64.powf(p_thesis - p_iso))),
+            format!("Sensitivity to the road's form: with {} at the level that fits it best ({iso_level:.2} x its geometric means{}), this table's rms ln(ours/thesis) would be {iso_rms:.3} (adopted: {adopted_rms:.3}). Within a class the level spans half to double the mean PSD, so each cell could lie anywhere in x0.71..x1.41 of ours; the fore-aft/vertical/pitch ratios and the speed trend do not depend on the level.", RoadClasses::Iso8608.describe()?, if iso_level > 2.0 { ", above a class's upper limit of x2" } else { "" }),
+            format!("Level per class that would fit the thesis best (ours at the geometric mean x the calibrated level = 1.00):\n\n{per_class}"),
             "Pitch is weighted with We (ISO 2631-1 rotational), as section 5.2.1 says (\"W_e for the pitch axis\").".into(),
-        ],
-    })
+    ];
+    Ok(table)
 }
 
 /// Variation of a parameter set for Tables 5-2..5-8.
@@ -404,13 +492,13 @@ pub fn sensitivity(inp: &Inputs) -> Result<Vec<Table>, String> {
 pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result<Vec<Table>, String> {
     let want = |id: &str| only.is_none_or(|o| o == id);
     let th = &inp.thesis;
-    let op = Operating { th, road: inp.excitation.road };
+    let op = Operating::of(inp);
     let (speed, class) = (10.0, "C");
     let base = &inp.p6;
     let seat = &inp.s6;
     let mut out = Vec::new();
     let keys = |k: &str| -> Result<Vec<String>, String> { Ok(th.table(&["sensitivity", k])?.keys().cloned().collect()) };
-    let common = "12-DOF 6cyl, 10 km/h, ISO class C (as Table 5-1), operator-station floor, 0.5-80 Hz";
+    let common = "12-DOF 6cyl, 10 km/h, class C (as Table 5-1), operator-station floor, 0.5-80 Hz";
 
     if want("5-2") {
     // Table 5-2: drum mounts, stiffness and damping together, x and z alike (section 5.2.3).
@@ -484,9 +572,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
         let veh = Vehicle::assemble(base, Variant::Dof12, Some(&s))?;
         let v = speed / 3.6;
         let tr = Travel { vehicle: &veh, wheelbase: base.l_d + base.l_t, speed: v };
-        let spec = Spectrum::iso8608_letter(class).map_err(|e| e.to_string())?;
-        let road = inp.excitation.road;
-        let floor_psd = move |f: f64| road * spec.temporal_density_hz(f, v);
+        let floor_psd = op.road_psd(class, v)?;
         let f = super::linear::log_grid(OPERATING_BAND.0, OPERATING_BAND.1, super::linear::grid(4001));
         let floor = tr.psd(&["floor.z"], &floor_psd, &f)?;
         let mut ms = 0.0;
