@@ -130,9 +130,17 @@ pub struct Calibration {
     pub starts: usize,
     pub evaluations: usize,
     pub x: Vec<f64>,
-    /// Lowest rms ln(ours/thesis) of each model table fitted alone, by a global search (table
-    /// id, value).
-    pub alone: Vec<(String, f64)>,
+    /// Each model table fitted alone by a global search: its lowest rms and where.
+    pub alone: Vec<Alone>,
+}
+
+/// A model table's lowest rms ln(ours/thesis) when the other tables are ignored, and the unknown
+/// vector (in [`UNKNOWNS`] order) that reaches it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Alone {
+    pub table: String,
+    pub rms: f64,
+    pub x: Vec<f64>,
 }
 
 pub fn at_bound(u: &Unknown, x: f64) -> bool {
@@ -162,7 +170,15 @@ impl Calibration {
         if let Some(extra) = vals.keys().find(|k| !UNKNOWNS.iter().any(|u| u.name == k.as_str())) {
             return Err(format!("`{extra}` is not a calibration unknown (known: {})", UNKNOWNS.iter().map(|u| u.name).collect::<Vec<_>>().join(", ")));
         }
-        let alone = t.get("alone").and_then(|v| v.as_table()).map(|a| a.iter().filter_map(|(k, v)| v.as_float().map(|r| (k.clone(), r))).collect()).unwrap_or_default();
+        let mut alone = Vec::new();
+        for (k, v) in t.get("alone").and_then(|v| v.as_table()).into_iter().flatten() {
+            let rms = v.get("rms").and_then(|r| r.as_float()).ok_or_else(|| format!("[alone.\"{k}\"]: no rms"))?;
+            let x: Vec<f64> = v.get("x").and_then(|x| x.as_array()).map(|a| a.iter().filter_map(|e| e.as_float()).collect()).unwrap_or_default();
+            if x.len() != UNKNOWNS.len() {
+                return Err(format!("[alone.\"{k}\"]: x has {} values, the unknowns are {}", x.len(), UNKNOWNS.len()));
+            }
+            alone.push(Alone { table: k.clone(), rms, x });
+        }
         Ok(Calibration {
             command: meta.get("command").and_then(|v| v.as_str()).unwrap_or("harness reproduce --calibrate").to_string(),
             seed: int("seed") as u64,
@@ -183,9 +199,9 @@ impl Calibration {
         for (u, x) in UNKNOWNS.iter().zip(&self.x) {
             let _ = writeln!(s, "{} = {{ value = {x:?}, lo = {}, hi = {}, at_bound = {}, why = \"{}\" }}", u.name, u.lo, u.hi, at_bound(u, *x), u.why);
         }
-        let _ = writeln!(s, "\n# Lowest rms ln(ours/thesis) of each table fitted alone (global search, other tables ignored).\n[alone]");
-        for (id, r) in &self.alone {
-            let _ = writeln!(s, "\"{id}\" = {r:.5}");
+        let _ = writeln!(s, "\n# Lowest rms ln(ours/thesis) of each table fitted alone (global search, other tables ignored),\n# and the unknowns (in [values] order) that reach it.");
+        for a in &self.alone {
+            let _ = writeln!(s, "[alone.\"{}\"]\nrms = {:.5}\nx = {:?}", a.table, a.rms, a.x);
         }
         s
     }

@@ -369,7 +369,8 @@ fn adopted_data_is_identified_plus_calibration_with_provenance() {
         assert_eq!(p.k_cf_z, ident.ride["k_cf_z"].value, "Table 4-1 values are not calibrated");
     }
     let text = cal.to_toml("");
-    assert_eq!(Calibration::parse(&text).unwrap().x, cal.x, "the file format round-trips");
+    assert_eq!(Calibration::parse(&text).unwrap(), cal, "the file format round-trips (values, provenance, the searches alone)");
+    assert_eq!(cal.alone.len(), 9, "every model table's search alone is recorded, with its point");
     let u = &UNKNOWNS[0];
     let bad = text.replace(&format!("{} = {{ value = {:?}", u.name, cal.x[0]), &format!("{} = {{ value = 9.0", u.name));
     let e = Calibration::parse(&bad).unwrap_err();

@@ -15,7 +15,7 @@
 
 use super::linear::GRID_DIVISOR;
 use super::tables::{self, Inputs, Table};
-use fmu_ride::calibration::{Calibration, UNKNOWNS, at_bound};
+use fmu_ride::calibration::{Alone, Calibration, UNKNOWNS, at_bound};
 use fmu_ride::params::Machine;
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -134,6 +134,9 @@ fn rms_alone(base: &Inputs, u: &[f64], id: &str) -> Option<f64> {
 
 /// Members of the differential evolution (3 per unknown).
 const DE_POPULATION: usize = 3 * UNKNOWNS.len();
+/// A table's search alone gets this many times the joint start's budget: it is the evidence
+/// that a table cannot reach the target, so it must search harder than the fit.
+const ALONE_DE_FACTOR: usize = 2;
 
 /// Nelder-Mead on the unit cube (points clamped), `evals` objective evaluations at most.
 pub fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64], step: f64, evals: usize) -> (Vec<f64>, f64, usize) {
@@ -290,13 +293,13 @@ pub fn calibrate(base: &Inputs, starts: usize, evals: usize, seed: u64, command:
     // modes ignored; only the bounds kept), searched globally (differential evolution with the
     // joint optimum among its members, then the local search from its best). A table whose
     // lowest rms alone is above the target cannot meet it jointly, as far as this search finds.
-    let alone: Vec<(String, f64)> = TARGET_IDS
+    let alone: Vec<Alone> = TARGET_IDS
         .iter()
         .map(|id| {
             let f = |v: &[f64]| rms_alone(base, v, id).map_or(f64::INFINITY, |r| r * r);
-            let (u1, _, _) = differential_evolution(&f, UNKNOWNS.len(), DE_POPULATION, &[best.0.clone()], evals, seed ^ 0xA1);
-            let (_, j2, _) = nelder_mead(&f, &u1, 0.05, evals / 2);
-            (id.to_string(), j2.sqrt())
+            let (u1, _, _) = differential_evolution(&f, UNKNOWNS.len(), DE_POPULATION, &[best.0.clone()], ALONE_DE_FACTOR * evals, seed ^ 0xA1);
+            let (u2, j2, _) = nelder_mead(&f, &u1, 0.05, evals / 2);
+            Alone { table: id.to_string(), rms: j2.sqrt(), x: to_x(&u2) }
         })
         .collect();
     GRID_DIVISOR.store(previous, Ordering::Relaxed);

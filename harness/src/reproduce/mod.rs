@@ -163,10 +163,23 @@ fn calibration_section(base: &Inputs, fit: &calibrate::Fit, tables: &[Table], su
     let soft = calibrate::target_tables(&base.calibrated(&x))?;
     let _ = writeln!(md, "The same calibration with Table 4-1's printed cushion k_h = {printed} N/m (f_h = {:.2} Hz instead of {:.2} Hz), the other reading of the cushion contradiction (objective {:.3} instead of {:.3}):\n\n{}", x[i], c.x[i], calibrate::objective_of(&soft), fit.objective, report::summary(&soft));
     if !c.alone.is_empty() {
-        let _ = writeln!(md, "Each model table's lowest rms ln(ours/thesis) alone: a relaxation of the joint problem (the other tables, the cell tolerances and the natural-frequency band ignored; the same unknowns and bounds), searched globally (differential evolution over the whole bounded space with the joint optimum among its members, then the local search from its best; coarse grid). A table above {} here cannot meet the target jointly either, as far as this search finds: no parameter set within the bounds brings it there even at the cost of every other table.\n\n| table | joint fit | lowest alone | reachable alone |\n|---|---|---|---|", report::RMS_LOG_TARGET);
-        for (id, r) in &c.alone {
-            let joint = tables.iter().find(|x| x.id == id).and_then(|x| x.rms_log()).unwrap_or(f64::NAN);
-            let _ = writeln!(md, "| {id} | {joint:.3} | {r:.3} | {} |", if *r <= report::RMS_LOG_TARGET { "yes" } else { "**no**" });
+        let _ = writeln!(md, "Each model table's lowest rms ln(ours/thesis) alone: a relaxation of the joint problem (the other tables, the cell tolerances and the natural-frequency band ignored; the same unknowns and bounds), searched globally (differential evolution over the whole bounded space with the joint optimum among its members, twice the joint start's budget, then the local search from its best; coarse grid). A table above {} here cannot meet the target jointly either, as far as this search finds: no parameter set within the bounds brings it there even at the cost of every other table.\n\n| table | joint fit | lowest alone | reachable alone |\n|---|---|---|---|", report::RMS_LOG_TARGET);
+        let mut limits = String::new();
+        for a in &c.alone {
+            let joint = tables.iter().find(|x| x.id == a.table).and_then(|x| x.rms_log()).unwrap_or(f64::NAN);
+            let reachable = a.rms <= report::RMS_LOG_TARGET;
+            let _ = writeln!(md, "| {} | {joint:.3} | {:.3} | {} |", a.table, a.rms, if reachable { "yes" } else { "**no**" });
+            if !reachable {
+                // What still keeps it above the target at its own best point (full resolution).
+                let t = calibrate::single_table(&base.calibrated(&a.x), &a.table)?;
+                let mut dev: Vec<(f64, &str)> = t.rows.iter().filter_map(|r| r.ours.filter(|o| *o > 0.0).map(|o| ((o / r.thesis).ln(), r.label.as_str()))).collect();
+                dev.sort_by(|x, y| y.0.abs().total_cmp(&x.0.abs()));
+                let worst: Vec<String> = dev.iter().take(4).map(|(d, l)| format!("{l} {:+.0}%", 100.0 * d.exp_m1())).collect();
+                let _ = writeln!(limits, "- Table {} at its own best point (rms {:.3} at full resolution; {} of {} cells outside tolerance), largest deviations: {}.", a.table, t.rms_log().unwrap_or(f64::NAN), t.failures(), t.rows.len(), worst.join(", "));
+            }
+        }
+        if !limits.is_empty() {
+            let _ = writeln!(md, "\nWhat keeps a table above the target even alone (its best point's vector is in `calibration.toml`, [alone]):\n\n{limits}");
         }
         let _ = writeln!(md);
     }
