@@ -55,3 +55,30 @@ fn cushion_seat_scenarios_use_the_adopted_vehicle_cushion() {
         assert_eq!(get("c_h"), seat.c_h, "{}: seat.c_h", p.display());
     }
 }
+
+/// `harness reproduce --calibrate` rewrites the scenarios' cushion with this: on the committed
+/// files and values it changes nothing; with other values it changes exactly the seat's k_h and
+/// c_h (and the comment's f_h, zeta_h).
+#[test]
+fn calibrate_rewrites_the_scenarios_cushion_and_nothing_else() {
+    let cal = fmu_ride::calibration::Calibration::committed().unwrap();
+    let x = |n: &str| cal.x[fmu_ride::calibration::UNKNOWNS.iter().position(|u| u.name == n).unwrap()];
+    let seat = fmu_ride::analysis::SeatLinear::for_machine(fmu_ride::params::Machine::SixCyl).unwrap();
+    let mut with_seat = 0;
+    for p in scenarios() {
+        let text = std::fs::read_to_string(&p).unwrap();
+        assert_eq!(harness::reproduce::with_adopted_cushion(&text, seat.k_h, seat.c_h, x("f_h"), x("zeta_h")), text, "{}", p.display());
+        let new = harness::reproduce::with_adopted_cushion(&text, 1234.5, 67.25, 4.0, 0.3);
+        if new == text {
+            continue;
+        }
+        with_seat += 1;
+        let changed: Vec<(&str, &str)> = text.lines().zip(new.lines()).filter(|(a, b)| a != b).collect();
+        assert_eq!(text.lines().count(), new.lines().count());
+        assert_eq!(changed.len(), 3, "{}: {changed:?}", p.display());
+        assert!(new.contains("k_h = 1234.5, c_h = 67.25 }") && new.contains("f_h = 4.000 Hz, zeta_h =\n# 0.300, calibrated"), "{}", p.display());
+        let sys = System::parse_with(&new, &p, &[]).unwrap();
+        assert_eq!(sys.instances["seat"].parameters.get("k_h").and_then(|v| v.as_float()), Some(1234.5));
+    }
+    assert!(with_seat >= 4, "the cushion-seat scenarios ({with_seat})");
+}

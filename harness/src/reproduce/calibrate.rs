@@ -285,7 +285,7 @@ pub fn calibrate(base: &Inputs, starts: usize, evals: usize, seed: u64, command:
     }).collect();
     // One global start besides the local ones: differential evolution over the whole cube
     // (the identified point among its members), polished by the local search.
-    let (ug, _, eg) = differential_evolution(&f, UNKNOWNS.len(), DE_POPULATION, &[u0.clone()], evals, seed ^ 0xDE);
+    let (ug, _, eg) = differential_evolution(&f, UNKNOWNS.len(), DE_POPULATION, std::slice::from_ref(&u0), evals, seed ^ 0xDE);
     let (ug, jg, ep) = nelder_mead(&f, &ug, 0.05, evals / 2);
     runs.push((ug, jg, eg + ep));
     let best = runs.iter().min_by(|a, b| a.1.total_cmp(&b.1)).ok_or("no calibration start")?;
@@ -297,7 +297,7 @@ pub fn calibrate(base: &Inputs, starts: usize, evals: usize, seed: u64, command:
         .iter()
         .map(|id| {
             let f = |v: &[f64]| rms_alone(base, v, id).map_or(f64::INFINITY, |r| r * r);
-            let (u1, _, _) = differential_evolution(&f, UNKNOWNS.len(), DE_POPULATION, &[best.0.clone()], ALONE_DE_FACTOR * evals, seed ^ 0xA1);
+            let (u1, _, _) = differential_evolution(&f, UNKNOWNS.len(), DE_POPULATION, std::slice::from_ref(&best.0), ALONE_DE_FACTOR * evals, seed ^ 0xA1);
             let (u2, j2, _) = nelder_mead(&f, &u1, 0.05, evals / 2);
             Alone { table: id.to_string(), rms: j2.sqrt(), x: to_x(&u2) }
         })

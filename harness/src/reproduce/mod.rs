@@ -141,7 +141,52 @@ pub fn calibrate(quick: bool) -> Result<String, String> {
     let summary = format!("Objective {:.5} (frequency identification alone: {:.5}); rms ln(ours/thesis) per table: {rms}.", fit.objective, fit.identified_objective);
     let file = calibration_file();
     std::fs::write(&file, fit.calibration.to_toml(&summary)).map_err(|e| format!("{}: {e}", file.display()))?;
-    Ok(format!("{summary}\nwrote {}\nThe FMUs and the harness embed it: `bash scripts/reproduce.sh` rebuilds them and reproduces with it; `cargo run --release -p fmu-ride --bin identify-ride -- --report-only` refreshes fmu-ride/MODAL.md.", file.display()))
+    let x = |name: &str| fmu_ride::calibration::UNKNOWNS.iter().position(|u| u.name == name).map(|i| fit.calibration.x[i]).unwrap_or(f64::NAN);
+    let mut rewritten = Vec::new();
+    let dir = repo_root().join("harness").join("scenarios");
+    for entry in std::fs::read_dir(&dir).map_err(|e| format!("{}: {e}", dir.display()))? {
+        let path = entry.map_err(|e| e.to_string())?.path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let new = with_adopted_cushion(&text, fit.inputs.s6.k_h, fit.inputs.s6.c_h, x("f_h"), x("zeta_h"));
+            if new != text {
+                std::fs::write(&path, new).map_err(|e| format!("{}: {e}", path.display()))?;
+                rewritten.push(path.display().to_string());
+            }
+        }
+    }
+    Ok(format!("{summary}\nwrote {}{}\nThe FMUs and the harness embed it: `bash scripts/reproduce.sh` rebuilds them and reproduces with it; `cargo run --release -p fmu-ride --bin identify-ride -- --report-only` refreshes fmu-ride/MODAL.md.", file.display(), rewritten.iter().map(|p| format!("\nwrote the adopted cushion into {p}")).collect::<String>()))
+}
+
+/// The shipped scenarios' copy of the adopted vehicle cushion (Seat.fmu's `k_h`, `c_h` and the
+/// comment above them) set to these values; lines of any other shape are left as they are.
+/// `--calibrate` rewrites the scenarios with it; a test keeps them equal to fmu-ride's data.
+pub fn with_adopted_cushion(text: &str, k_h: f64, c_h: f64, f_h: f64, zeta_h: f64) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut zeta_next = false;
+    for line in text.split_inclusive('\n') {
+        let body = line.trim_end_matches('\n');
+        let mut new = body.to_string();
+        if let (Some(k), Some(c)) = (body.find("k_h = "), body.find(", c_h = ")) {
+            if body.starts_with("parameters = {") && k < c && body.ends_with(" }") {
+                new = format!("{}k_h = {k_h:?}, c_h = {c_h:?} }}", &body[..k]);
+            }
+        } else if let (Some(a), Some(b)) = (body.find("f_h = "), body.find(" Hz, zeta_h =")) {
+            if body.starts_with('#') && a < b {
+                new = format!("{}f_h = {f_h:.3}{}", &body[..a], &body[b..]);
+                zeta_next = true;
+                out += &new;
+                out += &line[body.len()..];
+                continue;
+            }
+        } else if let Some(rest) = body.strip_prefix("# ").filter(|_| zeta_next).and_then(|r| r.find(", calibrated").map(|i| &r[i..])) {
+            new = format!("# {zeta_h:.3}{rest}");
+        }
+        zeta_next = false;
+        out += &new;
+        out += &line[body.len()..];
+    }
+    out
 }
 
 /// The joint calibration the tables use: what it fitted, what it bought over the frequency
