@@ -74,7 +74,7 @@ pub fn target_tables(inp: &Inputs) -> Result<Vec<Table>, String> {
     for m in Machine::all() {
         t.push(tables::transit(inp, m)?);
     }
-    t.push(tables::operating(inp)?);
+    t.push(tables::operating(inp, false)?);
     t.extend(tables::sensitivity_tables(inp, false, None)?);
     t.push(single_table(inp, "5-4")?);
     Ok(t)
@@ -87,7 +87,7 @@ pub fn single_table(inp: &Inputs, id: &str) -> Result<Table, String> {
         "4-3" => tables::modes(inp, Machine::SixCyl),
         "4-4" => tables::transit(inp, Machine::FourCyl),
         "4-5" => tables::transit(inp, Machine::SixCyl),
-        "5-1" => tables::operating(inp),
+        "5-1" => tables::operating(inp, false),
         _ => tables::sensitivity_tables(inp, true, Some(id))?.into_iter().next().ok_or_else(|| format!("no model table {id}")),
     }
 }

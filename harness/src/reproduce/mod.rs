@@ -66,7 +66,7 @@ pub fn linear_tables(inp: &Inputs) -> Result<Vec<Table>, String> {
     for m in Machine::all() {
         t.push(tables::transit(inp, m)?);
     }
-    t.push(tables::operating(inp)?);
+    t.push(tables::operating(inp, true)?);
     t.extend(tables::sensitivity(inp)?);
     explain::reasons(inp, &mut t)?;
     Ok(t)

@@ -424,10 +424,22 @@ pub fn speed_trend(inp: &Inputs, classes: RoadClasses) -> Result<(f64, f64), Str
     Ok(speed_exponent(&operating_cells(inp, classes, inp.excitation.road)?.1))
 }
 
-/// Table 5-1: speeds x road classes, 12-DOF 6cyl, operator-station floor.
-pub fn operating(inp: &Inputs) -> Result<Table, String> {
+/// Table 5-1: speeds x road classes, 12-DOF 6cyl, operator-station floor. `with_notes`: also
+/// the interpretation notes, which compute the table twice more on ISO 8608's form (the report
+/// wants them; the calibration's objective, which evaluates the table thousands of times, not).
+pub fn operating(inp: &Inputs, with_notes: bool) -> Result<Table, String> {
     let adopted = RoadClasses::TwoSlope;
     let (rows, cells) = operating_cells(inp, adopted, inp.excitation.road)?;
+    let mut table = Table {
+        id: "5-1",
+        title: "Speeds x road classes B, C, D, 12-DOF 6cyl, operator-station floor, 0.5-80 Hz (a: Eq 5.1; a_w: Eqs 5.2-5.4 with Wd fore-aft, Wk vertical, We pitch)".into(),
+        target: true,
+        rows,
+        notes: vec![],
+    };
+    if !with_notes {
+        return Ok(table);
+    }
     let mut per_class = String::from("| class | S_g(n0) used, m^3 | level that fits the thesis's vertical+pitch a best (x S_g) |\n|---|---|---|\n");
     let mut classes: Vec<String> = cells.iter().map(|c| c.class.clone()).collect();
     classes.sort();
@@ -445,13 +457,6 @@ pub fn operating(inp: &Inputs) -> Result<Table, String> {
     let iso_level = (2.0 * vp.iter().sum::<f64>() / vp.len() as f64).exp();
     let iso_rows = operating_cells(inp, RoadClasses::Iso8608, iso_level)?.0;
     let iso_rms = Table { id: "5-1", title: String::new(), target: false, rows: iso_rows, notes: vec![] }.rms_log().unwrap_or(f64::NAN);
-    let mut table = Table {
-        id: "5-1",
-        title: "Speeds x road classes B, C, D, 12-DOF 6cyl, operator-station floor, 0.5-80 Hz (a: Eq 5.1; a_w: Eqs 5.2-5.4 with Wd fore-aft, Wk vertical, We pitch)".into(),
-        target: true,
-        rows,
-        notes: vec![],
-    };
     let adopted_rms = table.rms_log().unwrap_or(f64::NAN);
     table.notes = vec![
             format!("Input the thesis does not print: the form and levels of its road classes B, C, D (\"good\", \"average\", \"poor\", section 5.2.2). Interpretation: {}, the classification the thesis itself states (section 1.4), at each class's geometric mean times the calibrated level {:.3}. Evidence: on a road of slope N2 a linear vehicle's rms grows as v^((N2-1)/2) (apart from the wheelbase filter). The thesis's vertical and pitch a cells grow as v^{p_thesis:.2} over 5-15 km/h; ours as v^{p_ours:.2} on these classes, v^{p_iso:.2} on ISO 8608's waviness form (w = 2), which would put the 5 km/h cells about {:.0}% low against the 15 km/h ones. The thesis's cells also have C/B = D/C = 2.0 in every row (PSD x 4 per class), as both forms do.", adopted.describe()?, inp.excitation.road, 100.0 * (1.0 - 3f64.powf(p_thesis - p_iso))),
