@@ -163,27 +163,26 @@ pub fn calibrate(quick: bool) -> Result<String, String> {
 /// `--calibrate` rewrites the scenarios with it; a test keeps them equal to fmu-ride's data.
 pub fn with_adopted_cushion(text: &str, k_h: f64, c_h: f64, f_h: f64, zeta_h: f64) -> String {
     let mut out = String::with_capacity(text.len());
-    let mut zeta_next = false;
+    // The comment's zeta_h sits on the line after its f_h.
+    let mut after_f_h = false;
     for line in text.split_inclusive('\n') {
         let body = line.trim_end_matches('\n');
-        let mut new = body.to_string();
-        if let (Some(k), Some(c)) = (body.find("k_h = "), body.find(", c_h = ")) {
-            if body.starts_with("parameters = {") && k < c && body.ends_with(" }") {
-                new = format!("{}k_h = {k_h:?}, c_h = {c_h:?} }}", &body[..k]);
+        let zeta_line = std::mem::take(&mut after_f_h);
+        let (k, c) = (body.find("k_h = "), body.find(", c_h = "));
+        let (f, z) = (body.find("f_h = "), body.find(" Hz, zeta_h ="));
+        match (k, c, f, z) {
+            (Some(k), Some(c), _, _) if body.starts_with("parameters = {") && k < c && body.ends_with(" }") => {
+                out += &format!("{}k_h = {k_h:?}, c_h = {c_h:?} }}", &body[..k]);
             }
-        } else if let (Some(a), Some(b)) = (body.find("f_h = "), body.find(" Hz, zeta_h =")) {
-            if body.starts_with('#') && a < b {
-                new = format!("{}f_h = {f_h:.3}{}", &body[..a], &body[b..]);
-                zeta_next = true;
-                out += &new;
-                out += &line[body.len()..];
-                continue;
+            (_, _, Some(f), Some(z)) if body.starts_with('#') && f < z => {
+                out += &format!("{}f_h = {f_h:.3}{}", &body[..f], &body[z..]);
+                after_f_h = true;
             }
-        } else if let Some(rest) = body.strip_prefix("# ").filter(|_| zeta_next).and_then(|r| r.find(", calibrated").map(|i| &r[i..])) {
-            new = format!("# {zeta_h:.3}{rest}");
+            _ => match body.strip_prefix("# ").filter(|_| zeta_line).and_then(|r| r.find(", calibrated").map(|i| &r[i..])) {
+                Some(rest) => out += &format!("# {zeta_h:.3}{rest}"),
+                None => out += body,
+            },
         }
-        zeta_next = false;
-        out += &new;
         out += &line[body.len()..];
     }
     out
