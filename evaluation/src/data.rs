@@ -79,12 +79,12 @@ pub struct Iso2631 {
     pub filters: BTreeMap<String, FilterDef>,
     pub bands: BandTable,
     pub evaluation: EvaluationValues,
-    /// Only in this crate's file (the shared reference lacks it).
+    /// Only in this crate's file (the reference transcription (reference/iso2631.toml) lacks it).
     #[serde(default)]
     pub additional_methods: Option<AdditionalMethods>,
 }
 
-/// The embedded data file as text (for tests comparing it with the shared reference).
+/// The embedded data file as text (for tests comparing it with the reference transcription (reference/iso2631.toml)).
 pub const ISO2631_TOML: &str = include_str!("../data/iso2631.toml");
 
 impl Iso2631 {

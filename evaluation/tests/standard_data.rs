@@ -1,4 +1,4 @@
-//! The embedded data file against the project's shared reference, and the analog weighting
+//! The embedded data file against the project's reference transcription (reference/), and the analog weighting
 //! definition against the standard's band tables.
 
 use evaluation::data::{FilterDef, Iso2631, ISO2631_TOML, iso2631};
@@ -16,13 +16,13 @@ fn same_filter(a: &FilterDef, b: &FilterDef) -> bool {
 
 #[test]
 fn data_file_equals_shared_reference() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/reference/iso2631.toml");
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("the shared reference {path} must be readable: {e}"));
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../reference/iso2631.toml");
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("the reference transcription {path} must be readable: {e}"));
     let shared = Iso2631::parse(&text).unwrap();
     let ours = Iso2631::parse(ISO2631_TOML).unwrap();
     assert_eq!(shared.filters.keys().collect::<Vec<_>>(), ours.filters.keys().collect::<Vec<_>>());
     for (name, f) in &shared.filters {
-        assert!(same_filter(f, &ours.filters[name]), "filter {name} differs from the shared reference");
+        assert!(same_filter(f, &ours.filters[name]), "filter {name} differs from the reference transcription");
     }
     assert_eq!(shared.bands, ours.bands);
     assert_eq!(shared.evaluation, ours.evaluation);

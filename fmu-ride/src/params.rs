@@ -33,7 +33,7 @@ impl Machine {
             Machine::SixCyl => 6,
         }
     }
-    /// Key used in the data file names and in ../shared/reference/thesis-tables.toml.
+    /// Key used in the data file names and in reference/thesis-tables.toml.
     pub fn key(self) -> &'static str {
         match self {
             Machine::FourCyl => "4cyl",

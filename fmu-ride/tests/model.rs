@@ -10,9 +10,9 @@ use std::f64::consts::PI;
 use std::path::PathBuf;
 
 fn shared_reference() -> toml::Table {
-    // The project's transcription of the thesis, beside the repository (../shared, also in CI).
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/reference/thesis-tables.toml");
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("the shared thesis reference {} is required: {e}", path.display()));
+    // The project's transcription of the thesis (reference/README.md).
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../reference/thesis-tables.toml");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("the thesis reference {} is required: {e}", path.display()));
     toml::from_str(&text).expect("thesis-tables.toml parses")
 }
 

@@ -8,8 +8,8 @@ use std::sync::Arc;
 
 #[test]
 fn classes_equal_shared_reference() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/reference/iso2631.toml");
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("the shared reference {path} must be readable: {e}"));
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../reference/iso2631.toml");
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("the reference transcription {path} must be readable: {e}"));
     let v: toml::Value = toml::from_str(&text).unwrap();
     let iso = &v["iso8608"];
     let classes: Vec<String> = iso["classes"].as_array().unwrap().iter().map(|c| c.as_str().unwrap().to_string()).collect();

@@ -8,7 +8,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use harness::bench::{DirectLoop, Monolithic, TrivialSlave, bench_system, load_system, repo_root};
-use harness::master::{Master, RunOptions};
+use cosim::master::{Master, RunOptions};
 use std::hint::black_box;
 
 fn transit(c: &mut Criterion) {

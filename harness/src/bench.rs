@@ -19,11 +19,11 @@
 //! - `reproduce`: `harness reproduce` and `harness reproduce --quick` end to end (child processes).
 //! - `profile` (only on request): the three-FMU vehicle's loop alone, for `perf record`.
 
-use crate::error::{Error, Result};
-use crate::fmu::{Fmu, Instance};
-use crate::master::{Master, RunOptions, Sink};
-use crate::record::Recording;
-use crate::system::{Endpoint, System, Value};
+use cosim::error::{Error, Result};
+use cosim::fmu::{Fmu, Instance};
+use cosim::master::{Master, RunOptions, Sink};
+use cosim::record::Recording;
+use cosim::system::{Endpoint, System, Value};
 use fmi2_slave::{Access, Model, StepError, Variable};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -318,7 +318,7 @@ impl<M: Model> Direct<M> {
 /// harness/benches/systems/transit12.toml; every step's recorded values appended to a pre-sized
 /// vector. The floor against which the FMI-coupled vehicle is judged.
 pub struct Monolithic {
-    terrain: crate::source::Signal,
+    terrain: cosim::source::Signal,
     ride: Direct<fmu_ride::RideFmu>,
     seat: Direct<fmu_seat::SeatFmu>,
     start: f64,
@@ -341,7 +341,7 @@ impl Monolithic {
         if recorded != MONOLITHIC_COLUMNS {
             return Err(Error::Other(format!("the monolithic vehicle records {MONOLITHIC_COLUMNS:?}; the system records {recorded:?}")));
         }
-        let terrain = crate::source::Signal::new(spec, "terrain", sys.experiment.start).map_err(Error::Other)?;
+        let terrain = cosim::source::Signal::new(spec, "terrain", sys.experiment.start).map_err(Error::Other)?;
         let mut ride = Direct::<fmu_ride::RideFmu>::default();
         let mut seat = Direct::<fmu_seat::SeatFmu>::default();
         for (inst, params) in [("ride", &sys.instances["ride"].parameters), ("seat", &sys.instances["seat"].parameters)] {
@@ -634,7 +634,7 @@ pub struct Options {
     pub seeds: usize,
     pub seed_stop: f64,
     /// Run only this shard of the seed study and write its results to `shard_out`.
-    pub shard: Option<crate::shard::Shard>,
+    pub shard: Option<cosim::shard::Shard>,
     pub shard_out: Option<PathBuf>,
     /// Merge these shard files into the seed study's report instead of running anything.
     pub merge: Vec<PathBuf>,
@@ -686,10 +686,10 @@ pub fn run(opts: &Options) -> Result<String> {
         let files = opts
             .merge
             .iter()
-            .map(|p| crate::shard::ShardFile::<SeedResult>::read(p))
+            .map(|p| cosim::shard::ShardFile::<SeedResult>::read(p))
             .collect::<std::result::Result<Vec<_>, _>>()
             .map_err(Error::Other)?;
-        let report = seed_report(&crate::shard::merge(files).map_err(Error::Other)?);
+        let report = seed_report(&cosim::shard::merge(files).map_err(Error::Other)?);
         print!("{report}");
         return Ok(report);
     }
@@ -969,7 +969,7 @@ fn third_party(opts: &Options, harness_fmu_s: Option<f64>, t: &mut Table) -> Res
     }
     let dir = tempfile::tempdir().map_err(|e| Error::Other(e.to_string()))?;
     let ssp = dir.path().join("transit12.ssp");
-    crate::ssp::export(&sys, &repo_root().join("target/fmu/Terrain.fmu"), &ssp)?;
+    cosim::ssp::export(&sys, &repo_root().join("target/fmu/Terrain.fmu"), &ssp)?;
     let names: Vec<String> = sys.output.record.clone().unwrap_or_default();
     let script = benches_dir().join("thirdparty.py");
     let mut one = |tool: &str, pin: bool| -> Result<f64> {
@@ -1044,7 +1044,7 @@ fn sweep(t: &mut Table) -> Result<()> {
             .build()
             .map_err(|e| Error::Other(e.to_string()))?;
         let t0 = Instant::now();
-        let _loaded = crate::fmu::keep_loaded();
+        let _loaded = cosim::fmu::keep_loaded();
         let r: Result<Vec<f64>> = pool.install(|| {
             use rayon::prelude::*;
             (0..jobs).into_par_iter().map(sweep_job).collect()
@@ -1198,7 +1198,7 @@ pub struct SeedResult {
 fn seed_jobs(n: usize, stop: f64) -> (Vec<i64>, String) {
     let seeds: Vec<i64> = (1..=n as i64).collect();
     let lines: Vec<String> = seeds.iter().map(|s| format!("transit12.toml terrain.seed={s} stop={stop:?}")).collect();
-    let fp = crate::shard::fingerprint(lines.iter().map(|l| l.as_str()));
+    let fp = cosim::shard::fingerprint(lines.iter().map(|l| l.as_str()));
     (seeds, fp)
 }
 
@@ -1243,14 +1243,14 @@ pub fn seed_report(results: &[SeedResult]) -> String {
 /// The seed study: all seeds on all cores, or one shard written to a file for a later merge.
 fn seeds(opts: &Options) -> Result<String> {
     let (seeds, fp) = seed_jobs(opts.seeds, opts.seed_stop);
-    let _loaded = crate::fmu::keep_loaded();
+    let _loaded = cosim::fmu::keep_loaded();
     match opts.shard {
         Some(shard) => {
             let out = opts
                 .shard_out
                 .clone()
                 .unwrap_or_else(|| PathBuf::from(format!("seeds-shard-{}-of-{}.toml", shard.k, shard.n)));
-            let file = crate::shard::run_shard("transit seed study", shard, seeds.len(), fp, |i| seed_job(seeds[i], opts.seed_stop))?;
+            let file = cosim::shard::run_shard("transit seed study", shard, seeds.len(), fp, |i| seed_job(seeds[i], opts.seed_stop))?;
             file.write(&out).map_err(Error::Other)?;
             let line = format!("shard {shard}: {} of {} runs, results in {}", file.results.len(), seeds.len(), out.display());
             println!("{line}");
@@ -1283,13 +1283,13 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let mut files = Vec::new();
         for k in [2, 1] {
-            let shard = crate::shard::Shard::new(k, 2).unwrap();
-            let f = crate::shard::run_shard("transit seed study", shard, n, fp.clone(), |i| seed_job(seeds[i], stop)).unwrap();
+            let shard = cosim::shard::Shard::new(k, 2).unwrap();
+            let f = cosim::shard::run_shard("transit seed study", shard, n, fp.clone(), |i| seed_job(seeds[i], stop)).unwrap();
             let path = dir.path().join(format!("{k}.toml"));
             f.write(&path).unwrap();
-            files.push(crate::shard::ShardFile::<SeedResult>::read(&path).unwrap());
+            files.push(cosim::shard::ShardFile::<SeedResult>::read(&path).unwrap());
         }
-        let merged = crate::shard::merge(files).unwrap();
+        let merged = cosim::shard::merge(files).unwrap();
         assert_eq!(seed_report(&merged), seed_report(&whole));
         // Different seeds give different realisations (else the study would prove nothing).
         assert_ne!(whole[0].operator_rms, whole[1].operator_rms);

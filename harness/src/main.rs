@@ -21,6 +21,11 @@ struct Cli {
     /// symbols from the importing tool, e.g. pythonfmu FMUs need libpython3.X.so. Repeatable.
     #[arg(long, global = true, value_name = "LIB")]
     preload: Vec<PathBuf>,
+    /// Look for FMUs in this folder when a system file's path does not exist (by file name), and
+    /// for the FMUs `reproduce` runs. Searched before HARNESS_FMU_PATH, <binary>/../fmu and
+    /// ~/.local/share/harness/fmu. Repeatable.
+    #[arg(long, global = true, value_name = "DIR")]
+    fmu_path: Vec<PathBuf>,
     #[command(subcommand)]
     command: Command,
 }
@@ -64,10 +69,10 @@ enum Command {
         /// The system description (TOML)
         system: PathBuf,
         /// The .ssp file to write (default: <system file stem>.ssp in the current directory)
-        #[arg(long, short)]
-        output: Option<PathBuf>,
-        /// The terrain FMU that replaces the built-in terrain (default: the packaged
-        /// target/fmu/Terrain.fmu of this repository, wherever the command is run from)
+        #[arg(long, short, value_name = "FILE")]
+        out: Option<PathBuf>,
+        /// The terrain FMU that replaces the built-in terrain (default: Terrain.fmu on the FMU
+        /// search path, see --fmu-path)
         #[arg(long, value_name = "FMU")]
         terrain_fmu: Option<PathBuf>,
         /// Override an instance parameter or a signal key (as for `run`). Repeatable.
@@ -80,7 +85,7 @@ enum Command {
         system: PathBuf,
         /// Directory for the CSV and summary (default: as the system file says, else the
         /// current directory, named after the system file)
-        #[arg(long, value_name = "DIR")]
+        #[arg(long, short, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Override experiment.step (communication step, s)
         #[arg(long, value_name = "S")]
@@ -103,14 +108,14 @@ enum Command {
     /// and the section 5.3 sweeps, the section 6.2 conclusions as checked statements; writes
     /// REPRODUCTION.md and PNG figures into the results folder and prints a short summary.
     Reproduce {
-        /// Results folder (default: results/ at the repository root)
-        #[arg(long, value_name = "DIR")]
+        /// Results folder (default: results/ in the current directory)
+        #[arg(long, short, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Shorter compaction runs and coarser sweeps (under a minute)
         #[arg(long)]
         quick: bool,
         /// Instead of reproducing, fit the joint calibration of the omitted parameters (seeded,
-        /// reproducible, about 30 min on 2 cores) and write fmu-ride/data/calibration.toml, the adopted
+        /// reproducible, about 45 min on 2 cores) and write fmu-ride/data/calibration.toml, the adopted
         /// parameter set; rerun scripts/reproduce.sh afterwards (it rebuilds the FMUs)
         #[arg(long)]
         calibrate: bool,
@@ -120,7 +125,7 @@ enum Command {
         /// Run only shard k of N of the section 5.3 sweeps (e.g.
         /// $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT) and write its results; no report
         #[arg(long, value_name = "K/N", conflicts_with_all = ["merge", "calibrate"])]
-        shard: Option<harness::shard::Shard>,
+        shard: Option<cosim::shard::Shard>,
         /// The shard's result file (default sweeps-shard-K-of-N.toml)
         #[arg(long, value_name = "FILE", requires = "shard")]
         shard_out: Option<PathBuf>,
@@ -161,7 +166,7 @@ enum Command {
         seed_stop: f64,
         /// Seed study: run only shard k of N (e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT)
         #[arg(long, value_name = "K/N")]
-        shard: Option<harness::shard::Shard>,
+        shard: Option<cosim::shard::Shard>,
         /// Seed study: the shard's result file (default seeds-shard-K-of-N.toml)
         #[arg(long, value_name = "FILE")]
         shard_out: Option<PathBuf>,
@@ -182,18 +187,19 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> harness::Result<()> {
+fn run(cli: Cli) -> cosim::Result<()> {
     for lib in &cli.preload {
-        harness::fmu::preload(lib)?;
+        cosim::fmu::preload(lib)?;
     }
+    cosim::fmu::locate::set_search_dirs(cli.fmu_path.clone());
     match cli.command {
         Command::Inspect { fmu } => {
-            let fmu = harness::fmu::Fmu::load(&fmu)?;
-            print!("{}", harness::inspect::report(&fmu));
+            let fmu = cosim::fmu::Fmu::load(&fmu)?;
+            print!("{}", cosim::inspect::report(&fmu));
         }
         Command::Check { system } => {
-            let sys = harness::system::System::load(&system)?;
-            let master = harness::master::Master::new(&sys)?;
+            let sys = cosim::system::System::load(&system)?;
+            let master = cosim::master::Master::new(&sys)?;
             for w in &master.warnings {
                 println!("warning: {w}");
             }
@@ -208,27 +214,30 @@ fn run(cli: Cli) -> harness::Result<()> {
             );
         }
         Command::Study { system, steps, tolerance, sets } => {
-            let text = std::fs::read_to_string(&system).map_err(|e| harness::Error::Io { path: system.clone(), source: e })?;
-            let sys = harness::system::System::parse_with(&text, &system, &sets)?;
-            let rows = harness::study::run(&sys, &steps)?;
-            print!("{}", harness::study::table(&rows));
-            match harness::study::choose(&rows, tolerance) {
+            let text = std::fs::read_to_string(&system).map_err(|e| cosim::Error::Io { path: system.clone(), source: e })?;
+            let sys = cosim::system::System::parse_with(&text, &system, &sets)?;
+            let rows = cosim::study::run(&sys, &steps)?;
+            print!("{}", cosim::study::table(&rows));
+            match cosim::study::choose(&rows, tolerance) {
                 Some(h) => println!("largest step within {tolerance} of the finest: {h:e} s"),
                 None => println!("no step is within {tolerance} of the finest: try finer steps"),
             }
         }
-        Command::ExportSsp { system, output, terrain_fmu, sets } => {
-            let text = std::fs::read_to_string(&system).map_err(|e| harness::Error::Io { path: system.clone(), source: e })?;
-            let sys = harness::system::System::parse_with(&text, &system, &sets)?;
+        Command::ExportSsp { system, out: output, terrain_fmu, sets } => {
+            let text = std::fs::read_to_string(&system).map_err(|e| cosim::Error::Io { path: system.clone(), source: e })?;
+            let sys = cosim::system::System::parse_with(&text, &system, &sets)?;
             let out =
                 output.unwrap_or_else(|| PathBuf::from(format!("{}.ssp", system.file_stem().map_or("system".into(), |s| s.to_string_lossy().into_owned()))));
-            let terrain_fmu = terrain_fmu.unwrap_or_else(|| harness::reproduce::repo_root().join("target/fmu/Terrain.fmu"));
-            harness::ssp::export(&sys, &terrain_fmu, &out)?;
+            let terrain_fmu = match terrain_fmu {
+                Some(p) => p,
+                None => cosim::fmu::locate::find(std::path::Path::new("Terrain.fmu")).map_err(cosim::Error::Other)?,
+            };
+            cosim::ssp::export(&sys, &terrain_fmu, &out)?;
             println!("{}", out.display());
         }
         Command::Run { system, out, step, stop, algorithm, sets, quiet } => {
-            let text = std::fs::read_to_string(&system).map_err(|e| harness::Error::Io { path: system.clone(), source: e })?;
-            let mut sys = harness::system::System::parse_with(&text, &system, &sets)?;
+            let text = std::fs::read_to_string(&system).map_err(|e| cosim::Error::Io { path: system.clone(), source: e })?;
+            let mut sys = cosim::system::System::parse_with(&text, &system, &sets)?;
             if let Some(h) = step {
                 sys.experiment.step = h;
             }
@@ -237,12 +246,12 @@ fn run(cli: Cli) -> harness::Result<()> {
             }
             if let Some(a) = algorithm {
                 sys.experiment.algorithm = match a {
-                    AlgorithmArg::Jacobi => harness::system::Algorithm::Jacobi,
-                    AlgorithmArg::GaussSeidel => harness::system::Algorithm::GaussSeidel,
+                    AlgorithmArg::Jacobi => cosim::system::Algorithm::Jacobi,
+                    AlgorithmArg::GaussSeidel => cosim::system::Algorithm::GaussSeidel,
                 };
             }
             sys.revalidate()?;
-            let outcome = harness::run::run(&sys, out.as_deref(), !quiet, true)?;
+            let outcome = cosim::run::run(&sys, out.as_deref(), !quiet, true)?;
             if let (Some(c), Some(s)) = (&outcome.csv, &outcome.summary_file) {
                 println!("results: {}\nsummary: {}", c.display(), s.display());
             }
@@ -271,17 +280,17 @@ fn run(cli: Cli) -> harness::Result<()> {
         }
         Command::Reproduce { out, quick, calibrate, quiet, shard, shard_out, merge } => {
             if calibrate {
-                println!("{}", harness::reproduce::calibrate(quick).map_err(harness::Error::Other)?);
+                println!("{}", reproduction::calibrate(quick).map_err(cosim::Error::Other)?);
                 return Ok(());
             }
-            let out = out.unwrap_or_else(|| harness::reproduce::repo_root().join("results"));
-            let opts = harness::reproduce::Options { out, quick, progress: !quiet, linear_only: false, merge };
+            let out = out.unwrap_or_else(|| PathBuf::from("results"));
+            let opts = reproduction::Options { out, quick, progress: !quiet, linear_only: false, merge };
             if let Some(shard) = shard {
                 let file = shard_out.unwrap_or_else(|| PathBuf::from(format!("sweeps-shard-{}-of-{}.toml", shard.k, shard.n)));
-                println!("{}", harness::reproduce::compaction::run_shard(&opts, shard, &file).map_err(harness::Error::Other)?);
+                println!("{}", reproduction::compaction::run_shard(&opts, shard, &file).map_err(cosim::Error::Other)?);
                 return Ok(());
             }
-            let outcome = harness::reproduce::run(&opts).map_err(harness::Error::Other)?;
+            let outcome = reproduction::run(&opts).map_err(cosim::Error::Other)?;
             print!("{}", outcome.summary);
         }
     }

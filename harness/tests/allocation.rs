@@ -8,7 +8,7 @@
 //! slot copies, signals (the built-in terrain library is compiled into the harness), guard,
 //! recording into a sink, the FMU wrappers' status checks.
 
-use harness::master::{Master, RunOptions, Sink};
+use cosim::master::{Master, RunOptions, Sink};
 use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
 use std::cell::Cell;
 use std::path::Path;
@@ -54,7 +54,7 @@ static ALLOCATOR: Counting = Counting;
 struct Checksum(f64, u64);
 
 impl Sink for Checksum {
-    fn row(&mut self, t: f64, values: &[f64]) -> harness::Result<()> {
+    fn row(&mut self, t: f64, values: &[f64]) -> cosim::Result<()> {
         self.0 += t + values.iter().sum::<f64>();
         self.1 += 1;
         Ok(())
@@ -95,7 +95,7 @@ fn check(system: &str, sets: &[&str], n: usize) {
 struct Allocating(Vec<Vec<f64>>);
 
 impl Sink for Allocating {
-    fn row(&mut self, _t: f64, values: &[f64]) -> harness::Result<()> {
+    fn row(&mut self, _t: f64, values: &[f64]) -> cosim::Result<()> {
         self.0.push(values.to_vec());
         Ok(())
     }

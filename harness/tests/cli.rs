@@ -1,5 +1,6 @@
 //! The command line as a user meets it: help, inspect, check, run (files written), errors.
 
+#[path = "../../cosim/tests/common/mod.rs"]
 mod common;
 use common::*;
 use std::process::Command;

@@ -1,6 +1,6 @@
 //! The shipped scenario files parse, name the packaged FMUs, and their overrides work.
 
-use harness::system::System;
+use cosim::system::System;
 use std::path::{Path, PathBuf};
 
 fn scenarios() -> Vec<PathBuf> {
@@ -36,7 +36,7 @@ fn overrides_reach_parameters_and_signals() {
     assert_eq!(sys.instances["ride"].parameters["dof"].as_integer(), Some(12));
     assert_eq!(sys.instances["seat"].parameters["f_ns"].as_float(), Some(1.5));
     match &sys.signals["terrain"] {
-        harness::source::SignalSpec::Terrain(t) => assert_eq!(t.profile, "iso-C"),
+        cosim::source::SignalSpec::Terrain(t) => assert_eq!(t.profile, "iso-C"),
         other => panic!("{other:?}"),
     }
     let e = System::parse_with(&text, &p, &["cab.k=1".into()]).err().unwrap().to_string();
@@ -67,8 +67,8 @@ fn calibrate_rewrites_the_scenarios_cushion_and_nothing_else() {
     let mut with_seat = 0;
     for p in scenarios() {
         let text = std::fs::read_to_string(&p).unwrap();
-        assert_eq!(harness::reproduce::with_adopted_cushion(&text, seat.k_h, seat.c_h, x("f_h"), x("zeta_h")), text, "{}", p.display());
-        let new = harness::reproduce::with_adopted_cushion(&text, 1234.5, 67.25, 4.0, 0.3);
+        assert_eq!(reproduction::with_adopted_cushion(&text, seat.k_h, seat.c_h, x("f_h"), x("zeta_h")), text, "{}", p.display());
+        let new = reproduction::with_adopted_cushion(&text, 1234.5, 67.25, 4.0, 0.3);
         if new == text {
             continue;
         }

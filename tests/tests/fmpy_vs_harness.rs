@@ -3,7 +3,7 @@
 //! the same values sampled at the communication points in its input CSV (FMPy interpolates
 //! linearly between rows, so at the communication points it applies exactly the sampled values).
 
-use harness::system::System;
+use cosim::system::System;
 use interop_tests::{fmpy_simulate, fmu_path, worst_relative_difference};
 use std::f64::consts::PI;
 
@@ -41,7 +41,7 @@ fn compare(fmu: &str, parameters: &[(&str, f64)], sines: &[Sine], h: f64, stop: 
     system.push_str(&format!("\n[output]\nrecord = [{}]\n", record.join(", ")));
     let path = dir.path().join(format!("{fmu}-alone.toml"));
     std::fs::write(&path, &system).unwrap();
-    let outcome = harness::run::run(&System::load(&path).unwrap(), Some(dir.path()), false, false).unwrap();
+    let outcome = cosim::run::run(&System::load(&path).unwrap(), Some(dir.path()), false, false).unwrap();
     let time = outcome.recording.time();
     let columns: Vec<Vec<f64>> = outputs.iter().map(|o| outcome.recording.column(&format!("fmu.{o}")).unwrap_or_else(|| panic!("harness did not record fmu.{o}"))).collect();
     let ours: Vec<Vec<f64>> = (0..time.len()).map(|r| std::iter::once(time[r]).chain(columns.iter().map(|c| c[r])).collect()).collect();

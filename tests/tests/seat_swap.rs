@@ -10,7 +10,7 @@
 //!   motion recorded in the same run, predicts the operator acceleration of every run and the
 //!   change between the parameter sets.
 
-use harness::system::System;
+use cosim::system::System;
 use interop_tests::{fmu_path, python_tool};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -72,7 +72,7 @@ fn preload_libpython() {
         .output()
         .unwrap();
     let lib = String::from_utf8_lossy(&o.stdout).trim().to_string();
-    harness::fmu::preload(Path::new(&lib)).unwrap_or_else(|e| panic!("cannot preload libpython {lib}: {e}"));
+    cosim::fmu::preload(Path::new(&lib)).unwrap_or_else(|e| panic!("cannot preload libpython {lib}: {e}"));
 }
 
 struct Run {
@@ -85,7 +85,7 @@ fn run(dir: &Path, name: &str, text: &str, p: &Ports) -> Run {
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).unwrap();
     let system = System::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
-    let out = harness::run::run(&system, None, false, false).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let out = cosim::run::run(&system, None, false, false).unwrap_or_else(|e| panic!("{name}: {e}"));
     let col = |v: String| out.recording.column(&v).unwrap_or_else(|| panic!("{name}: no column {v}"));
     Run { floor_v: col(FLOOR_V.into()), accel: col(format!("seat.{}", p.accel)), force: col(format!("seat.{}", p.force)) }
 }
@@ -212,7 +212,7 @@ fn energies(r: &Run, seat: &SeatModel) -> (f64, f64) {
     (sim, pred)
 }
 
-fn start_value(md: &harness::fmu::ModelDescription, name: &str) -> f64 {
+fn start_value(md: &cosim::fmu::ModelDescription, name: &str) -> f64 {
     md.variable(name).and_then(|v| v.start.as_deref()).and_then(|s| s.parse().ok()).unwrap_or_else(|| panic!("Seat.fmu has no numeric start value for {name}"))
 }
 
@@ -224,7 +224,7 @@ fn a_supplier_seat_swapped_in_by_configuration_matches_ours_and_follows_its_phys
     preload_libpython();
 
     // Our seat's parameters, from its model description, given to the supplier's under its names.
-    let (md, _unpacked) = harness::fmu::read_description(&seat).unwrap();
+    let (md, _unpacked) = cosim::fmu::read_description(&seat).unwrap();
     let [m_h, m_s, k_h, c_h, k_s, c_s] = ["m_h", "m_s", "k_h", "c_h", "k_s", "c_s"].map(|n| start_value(&md, n));
     let same = |suspended: i32| format!("{{ suspended = {suspended}, m_occ = {m_h:?}, m_pan = {m_s:?}, k_c = {k_h:?}, c_c = {c_h:?}, k_susp = {k_s:?}, c_susp = {c_s:?} }}");
     let catalogue = SeatModel { m_h: 60.0, m_s: 12.0, k_h: 30.0e3, c_h: 600.0, k_s: Some((2.9e3, 360.0)) };
@@ -275,9 +275,9 @@ fn a_supplier_seat_swapped_in_by_configuration_matches_ours_and_follows_its_phys
     let path = dir.path().join("catalogue.toml");
     let mut system = System::load(&path).unwrap();
     system.experiment.stop = 20.0;
-    system.experiment.algorithm = harness::system::Algorithm::Jacobi;
+    system.experiment.algorithm = cosim::system::Algorithm::Jacobi;
     let ssp = dir.path().join("catalogue.ssp");
-    harness::ssp::export(&system, &fmu_path("Terrain"), &ssp).unwrap_or_else(|e| panic!("export-ssp: {e}"));
+    cosim::ssp::export(&system, &fmu_path("Terrain"), &ssp).unwrap_or_else(|e| panic!("export-ssp: {e}"));
     let names = [FLOOR_V.to_string(), format!("seat.{}", SUPPLIER.accel), format!("seat.{}", SUPPLIER.force)];
     let csv = dir.path().join("libcosim.csv");
     let o = Command::new(python_tool("python"))
@@ -289,7 +289,7 @@ fn a_supplier_seat_swapped_in_by_configuration_matches_ours_and_follows_its_phys
         .output()
         .unwrap();
     assert!(o.status.success(), "run_libcosim.py failed:\n{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
-    let ours = harness::run::run(&system, None, false, false).unwrap_or_else(|e| panic!("harness: {e}"));
+    let ours = cosim::run::run(&system, None, false, false).unwrap_or_else(|e| panic!("harness: {e}"));
     let text = std::fs::read_to_string(&csv).unwrap();
     let rows: Vec<Vec<f64>> = text.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
     for (j, name) in names.iter().enumerate() {

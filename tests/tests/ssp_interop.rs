@@ -6,7 +6,7 @@
 //! the harness, Terrain.fmu in the package), the 7-DOF ride FMU and the cushion seat, coupled both
 //! ways (floor motion to the seat, seat force back to the ride).
 
-use harness::system::{Algorithm, System};
+use cosim::system::{Algorithm, System};
 use interop_tests::{fmu_path, python_tool};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -48,7 +48,7 @@ fn vehicle() -> (System, Vec<String>) {
 
 fn export(system: &System, dir: &Path) -> PathBuf {
     let ssp = dir.join("system.ssp");
-    harness::ssp::export(system, &fmu_path("Terrain"), &ssp).unwrap_or_else(|e| panic!("export-ssp: {e}"));
+    cosim::ssp::export(system, &fmu_path("Terrain"), &ssp).unwrap_or_else(|e| panic!("export-ssp: {e}"));
     ssp
 }
 
@@ -94,7 +94,7 @@ fn rms_ac(x: &[f64]) -> f64 {
 fn harness_run(system: &System, algorithm: Algorithm, names: &[String]) -> (Vec<f64>, Vec<Vec<f64>>) {
     let mut s = system.clone();
     s.experiment.algorithm = algorithm;
-    let out = harness::run::run(&s, None, false, false).unwrap_or_else(|e| panic!("harness run: {e}"));
+    let out = cosim::run::run(&s, None, false, false).unwrap_or_else(|e| panic!("harness run: {e}"));
     let cols = names.iter().map(|n| out.recording.column(n).unwrap_or_else(|| panic!("harness recorded no {n}"))).collect();
     (out.recording.time(), cols)
 }
@@ -227,7 +227,7 @@ fn a_connection_gain_is_a_linear_transformation_libcosim_applies_and_the_fmpy_ru
     let dir = tempfile::tempdir().unwrap();
     let system = seat_with_gain(dir.path(), 0.5);
     let ssp = dir.path().join("gain.ssp");
-    let warnings = harness::ssp::export(&system, &fmu_path("Terrain"), &ssp).unwrap();
+    let warnings = cosim::ssp::export(&system, &fmu_path("Terrain"), &ssp).unwrap();
     assert!(warnings.iter().any(|w| w.contains("ssc:LinearTransformation") && w.contains("FMPy")), "{warnings:?}");
     assert!(run_python("validate_ssp.py", &[ssp.display().to_string()]).trim_end().ends_with("OK"), "the transformation is SSP 1.0");
     let csv = dir.path().join("gain.csv");
@@ -254,9 +254,9 @@ fn export_errors_name_the_terrain_fmu() {
     let dir = tempfile::tempdir().unwrap();
     let system = seat_with_gain(dir.path(), 1.0);
     let missing = dir.path().join("no/Terrain.fmu");
-    let e = harness::ssp::export(&system, &missing, &dir.path().join("a.ssp")).unwrap_err().to_string();
+    let e = cosim::ssp::export(&system, &missing, &dir.path().join("a.ssp")).unwrap_err().to_string();
     assert!(e.contains("signal 'terrain'") && e.contains(&missing.display().to_string()) && e.contains("cargo xtask fmu"), "{e}");
-    let e = harness::ssp::export(&system, &fmu_path("Seat"), &dir.path().join("b.ssp")).unwrap_err().to_string();
+    let e = cosim::ssp::export(&system, &fmu_path("Seat"), &dir.path().join("b.ssp")).unwrap_err().to_string();
     assert!(e.contains("has no Integer parameter 'profile'") && e.contains("Seat.fmu"), "{e}");
 }
 

@@ -1,0 +1,34 @@
+//! Co-simulation engine for FMI 2.0 co-simulation FMUs from any exporter.
+//!
+//! - [`fmu`]: import (archive, model description, library, instance), every FMU as untrusted input.
+//! - [`system`]: the TOML system description and its checks against the model descriptions.
+//! - [`ssp`]: SSP 1.0 export of a system.
+//! - [`source`]: signal sources (constant, sine, built-in terrain) feeding FMU inputs.
+//! - [`master`]: fixed-step Jacobi and Gauss-Seidel coupling with a stability guard.
+//! - [`record`]: recorded results, FMPy-compatible CSV and the run summary.
+//! - [`run`]: a whole run of a system file (master, recording, evaluation, files written).
+//! - [`evaluate`]: ISO 2631-1 evaluation of recorded channels.
+//! - [`study`]: communication-step convergence study.
+//! - [`shard`]: batches of independent jobs split for cluster arrays.
+//!
+//! ```no_run
+//! let sys = cosim::system::System::load(std::path::Path::new("transit.toml"))?;
+//! let outcome = cosim::run::run(&sys, Some(std::path::Path::new("out")), false, true)?;
+//! println!("{}", outcome.recording.len());
+//! # Ok::<(), cosim::Error>(())
+//! ```
+
+pub mod error;
+pub mod evaluate;
+pub mod fmu;
+pub mod inspect;
+pub mod master;
+pub mod record;
+pub mod run;
+pub mod shard;
+pub mod source;
+pub mod ssp;
+pub mod study;
+pub mod system;
+
+pub use error::{Error, Result};
