@@ -2,10 +2,12 @@
 //! that an existing batch system (a Slurm job array, any scheduler that starts N copies with an
 //! index) spreads a large study over machines without a distribution layer of our own.
 //!
-//! - A job list is whatever the sweep enumerates, in its own fixed order; shard k of N owns the
-//!   jobs whose index i has i mod N = k - 1 (interleaved rather than in blocks: sweeps list their
-//!   grid in order, and neighbouring grid points cost about the same, so every shard gets a
-//!   similar mix of cheap and expensive jobs).
+//! - A job list is whatever the sweep enumerates, in its own fixed order, with an estimated cost
+//!   per job. Shard k of N owns the jobs a deterministic greedy balance gives it: jobs in
+//!   decreasing cost (ties by index) each go to the least loaded shard (ties to the lowest k), so
+//!   every copy of the command computes the same split. With equal costs this is i mod N = k - 1.
+//!   (Interleaving alone put every boundary search of the section 5.3 sweeps, a job of about 35
+//!   runs listed every 8th, in shard 1 of 2: 8.9 s against 1.0 s.)
 //! - Each shard writes a [`ShardFile`]: the shard, the length of the job list, a fingerprint of
 //!   the job list and its results by job index.
 //! - [`merge`] checks that the files belong to one job list (same length, same fingerprint, same
@@ -34,15 +36,39 @@ impl Shard {
         Ok(Shard { k, n })
     }
 
-    /// Whether job `i` (0-based index in the job list) belongs to this shard.
-    pub fn owns(&self, i: usize) -> bool {
-        i % self.n == self.k - 1
+    /// The indices of this shard's jobs among `total` jobs of equal cost.
+    pub fn jobs(&self, total: usize) -> Vec<usize> {
+        self.jobs_by_cost(&vec![1.0; total])
     }
 
-    /// The indices of this shard's jobs among `total`.
-    pub fn jobs(&self, total: usize) -> Vec<usize> {
-        (self.k - 1..total).step_by(self.n).collect()
+    /// The indices (ascending) of this shard's jobs, given each job's estimated cost.
+    pub fn jobs_by_cost(&self, costs: &[f64]) -> Vec<usize> {
+        let owner = assign(self.n, costs);
+        (0..costs.len()).filter(|&i| owner[i] == self.k - 1).collect()
     }
+}
+
+/// The 0-based shard of each job: longest-processing-time-first greedy on the estimated costs.
+fn assign(n: usize, costs: &[f64]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..costs.len()).collect();
+    order.sort_by(|&a, &b| costs[b].total_cmp(&costs[a]).then(a.cmp(&b)));
+    let mut load = vec![0.0f64; n];
+    let mut owner = vec![0; costs.len()];
+    for i in order {
+        let k = (0..n).min_by(|&a, &b| load[a].total_cmp(&load[b]).then(a.cmp(&b))).unwrap_or(0);
+        load[k] += costs[i];
+        owner[i] = k;
+    }
+    owner
+}
+
+/// Each shard's estimated cost, k = 1..N, for the split [`Shard::jobs_by_cost`] makes.
+pub fn loads(n: usize, costs: &[f64]) -> Vec<f64> {
+    let mut load = vec![0.0f64; n];
+    for (i, k) in assign(n, costs).into_iter().enumerate() {
+        load[k] += costs[i];
+    }
+    load
 }
 
 impl std::str::FromStr for Shard {
@@ -92,7 +118,7 @@ pub struct ShardFile<T> {
     pub results: Vec<Entry<T>>,
 }
 
-/// Runs this shard's jobs: `job(i)` for every i the shard owns, in order.
+/// Runs this shard's jobs (of `total` jobs of equal cost): `job(i)` for every i it owns, in order.
 pub fn run_shard<T, E>(study: &str, shard: Shard, total: usize, fingerprint: String, mut job: impl FnMut(usize) -> Result<T, E>) -> Result<ShardFile<T>, E> {
     let mut results = Vec::new();
     for i in shard.jobs(total) {
@@ -141,11 +167,12 @@ pub fn merge<T>(files: Vec<ShardFile<T>>) -> Result<Vec<T>, String> {
         }
     }
     let mut slots: Vec<Option<T>> = (0..total).map(|_| None).collect();
+    let present: std::collections::BTreeSet<usize> = files.iter().map(|f| f.shard.k).collect();
     for f in files {
         let shard = f.shard;
         for e in f.results {
-            if e.job >= total || !shard.owns(e.job) {
-                return Err(format!("shard {shard} holds job {} which is not one of its jobs", e.job));
+            if e.job >= total {
+                return Err(format!("shard {shard} holds job {} of a list of {total}", e.job));
             }
             if slots[e.job].replace(e.result).is_some() {
                 return Err(format!("job {} is in two shard files (shard {shard} given twice?)", e.job));
@@ -154,14 +181,9 @@ pub fn merge<T>(files: Vec<ShardFile<T>>) -> Result<Vec<T>, String> {
     }
     let missing: Vec<usize> = slots.iter().enumerate().filter(|(_, s)| s.is_none()).map(|(i, _)| i).collect();
     if !missing.is_empty() {
-        let shards: std::collections::BTreeSet<usize> = missing.iter().map(|i| i % n + 1).collect();
-        let list: Vec<String> = shards.iter().map(|k| format!("{k}/{n}")).collect();
-        return Err(format!(
-            "{} of {total} jobs missing (first: job {}): shard(s) {} not merged or incomplete",
-            missing.len(),
-            missing[0],
-            list.join(", ")
-        ));
+        let list: Vec<String> = (1..=n).filter(|k| !present.contains(k)).map(|k| format!("{k}/{n}")).collect();
+        let which = if list.is_empty() { "a shard file is incomplete".to_string() } else { format!("shard(s) {} not merged", list.join(", ")) };
+        return Err(format!("{} of {total} jobs missing (first: job {}): {which}", missing.len(), missing[0]));
     }
     Ok(slots.into_iter().map(|s| s.expect("checked above")).collect())
 }
@@ -193,9 +215,28 @@ mod tests {
             }
             assert!(seen.iter().all(|&c| c == 1), "N = {n}: {seen:?}");
         }
-        // Interleaved: shard sizes differ by at most one.
+        // Equal costs: interleaved, shard sizes differ by at most one.
         let sizes: Vec<usize> = (1..=5).map(|k| Shard::new(k, 5).unwrap().jobs(23).len()).collect();
         assert_eq!(sizes, vec![5, 5, 5, 4, 4]);
+        assert_eq!(Shard::new(2, 3).unwrap().jobs(10), vec![1, 4, 7]);
+    }
+
+    /// The section 5.3 pattern: an expensive job (35) then 7 cheap ones (1), repeated. Interleaving
+    /// gave shard 1 of 2 every expensive job (4 x 35 + 12 = 152 against 16); the balance is even.
+    #[test]
+    fn costly_jobs_are_spread_over_the_shards() {
+        let costs: Vec<f64> = (0..32).map(|i| if i % 8 == 0 { 35.0 } else { 1.0 }).collect();
+        assert_eq!(loads(2, &costs), vec![84.0, 84.0]);
+        let mut seen = vec![0; costs.len()];
+        for k in 1..=3 {
+            for i in Shard::new(k, 3).unwrap().jobs_by_cost(&costs) {
+                seen[i] += 1;
+            }
+        }
+        assert!(seen.iter().all(|&c| c == 1), "{seen:?}");
+        let l = loads(3, &costs);
+        let (lo, hi) = (l.iter().cloned().fold(f64::INFINITY, f64::min), l.iter().cloned().fold(0.0, f64::max));
+        assert!(hi - lo <= 35.0, "{l:?}");
     }
 
     #[test]

@@ -64,6 +64,20 @@ pub fn choose(rows: &[Row], tolerance: f64) -> Option<f64> {
     choice
 }
 
+/// What the study shows, as the line the CLI prints. A recommendation needs a step coarser than
+/// the finest that agrees with it: the finest step agrees with itself by definition, so when it
+/// is the only one within `tolerance` convergence is not shown and the line says so.
+pub fn verdict(rows: &[Row], tolerance: f64) -> String {
+    let finest = rows.iter().rev().find(|r| r.failure.is_none()).map(|r| r.step);
+    match (choose(rows, tolerance), finest) {
+        (Some(h), Some(f)) if h == f => format!(
+            "warning: convergence not shown: no step coarser than the finest ({f:e} s) is within {tolerance} of it; the finest is the only candidate, not a recommendation (add finer steps with --steps)"
+        ),
+        (Some(h), _) => format!("largest step within {tolerance} of the finest: {h:e} s"),
+        (None, _) => "no recommendation: the finest step failed, so there is no reference (see the table)".into(),
+    }
+}
+
 pub fn table(rows: &[Row]) -> String {
     let mut s = String::new();
     let names: Vec<String> = rows.iter().find(|r| r.failure.is_none()).map(|r| r.figures.iter().map(|f| f.0.clone()).collect()).unwrap_or_default();
@@ -84,4 +98,22 @@ pub fn table(rows: &[Row]) -> String {
         s.push('\n');
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(step: f64, dev: f64) -> Row {
+        Row { step, figures: vec![], max_rms_deviation: dev, max_peak_deviation: dev, failure: None }
+    }
+
+    #[test]
+    fn the_finest_step_alone_is_no_recommendation() {
+        let unconverged = [row(4e-3, 0.2), row(2e-3, 0.05), row(1e-3, 0.0)];
+        assert_eq!(choose(&unconverged, 0.01), Some(1e-3));
+        assert!(verdict(&unconverged, 0.01).starts_with("warning: convergence not shown"), "{}", verdict(&unconverged, 0.01));
+        let converged = [row(4e-3, 0.2), row(2e-3, 0.005), row(1e-3, 0.0)];
+        assert_eq!(verdict(&converged, 0.01), "largest step within 0.01 of the finest: 2e-3 s");
+    }
 }

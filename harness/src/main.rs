@@ -122,6 +122,11 @@ enum Command {
         /// No progress bar
         #[arg(long, short)]
         quiet: bool,
+        /// Exit with status 3 when a target is missed (a model table above the rms target or
+        /// with cells outside tolerance, a section 6.2 statement that does not hold); the
+        /// results are written either way
+        #[arg(long)]
+        strict: bool,
         /// Run only shard k of N of the section 5.3 sweeps (e.g.
         /// $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT) and write its results; no report
         #[arg(long, value_name = "K/N", conflicts_with_all = ["merge", "calibrate"])]
@@ -176,10 +181,13 @@ enum Command {
     },
 }
 
+/// `reproduce --strict` when a target is missed (results written).
+const EXIT_MISSED_TARGET: u8 = 3;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE
@@ -187,7 +195,7 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> cosim::Result<()> {
+fn run(cli: Cli) -> cosim::Result<ExitCode> {
     for lib in &cli.preload {
         cosim::fmu::preload(lib)?;
     }
@@ -218,10 +226,7 @@ fn run(cli: Cli) -> cosim::Result<()> {
             let sys = cosim::system::System::parse_with(&text, &system, &sets)?;
             let rows = cosim::study::run(&sys, &steps)?;
             print!("{}", cosim::study::table(&rows));
-            match cosim::study::choose(&rows, tolerance) {
-                Some(h) => println!("largest step within {tolerance} of the finest: {h:e} s"),
-                None => println!("no step is within {tolerance} of the finest: try finer steps"),
-            }
+            println!("{}", cosim::study::verdict(&rows, tolerance));
         }
         Command::ExportSsp { system, out: output, terrain_fmu, sets } => {
             let text = std::fs::read_to_string(&system).map_err(|e| cosim::Error::Io { path: system.clone(), source: e })?;
@@ -278,21 +283,26 @@ fn run(cli: Cli) -> cosim::Result<()> {
             opts.memory_child = memory_child.map(|h| (h, memory_mode));
             harness::bench::run(&opts)?;
         }
-        Command::Reproduce { out, quick, calibrate, quiet, shard, shard_out, merge } => {
+        Command::Reproduce { out, quick, calibrate, quiet, strict, shard, shard_out, merge } => {
             if calibrate {
                 println!("{}", reproduction::calibrate(quick).map_err(cosim::Error::Other)?);
-                return Ok(());
+                return Ok(ExitCode::SUCCESS);
             }
             let out = out.unwrap_or_else(|| PathBuf::from("results"));
             let opts = reproduction::Options { out, quick, progress: !quiet, linear_only: false, merge };
             if let Some(shard) = shard {
                 let file = shard_out.unwrap_or_else(|| PathBuf::from(format!("sweeps-shard-{}-of-{}.toml", shard.k, shard.n)));
                 println!("{}", reproduction::compaction::run_shard(&opts, shard, &file).map_err(cosim::Error::Other)?);
-                return Ok(());
+                return Ok(ExitCode::SUCCESS);
             }
             let outcome = reproduction::run(&opts).map_err(cosim::Error::Other)?;
             print!("{}", outcome.summary);
+            let missed = outcome.missed();
+            if strict && !missed.is_empty() {
+                eprintln!("--strict: {} target(s) missed:\n  {}", missed.len(), missed.join("\n  "));
+                return Ok(ExitCode::from(EXIT_MISSED_TARGET));
+            }
         }
     }
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }

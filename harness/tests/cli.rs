@@ -58,5 +58,5 @@ fn inspect_check_and_run_a_system() {
     let (ok, _, err) = harness(&["run", sys.to_str().unwrap(), "--set", "osc.kk=1"]);
     assert!(!ok && err.starts_with("error: ") && err.contains("no variable 'kk'"), "{err}");
     let (ok, _, err) = harness(&["inspect", "/nonexistent.fmu"]);
-    assert!(!ok && err.contains("/nonexistent.fmu") && err.contains("cannot open the FMU"), "{err}");
+    assert!(!ok && err.contains("FMU /nonexistent.fmu not found") && err.contains("HARNESS_FMU_PATH"), "{err}");
 }

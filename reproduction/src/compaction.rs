@@ -401,8 +401,18 @@ impl Sweeps {
     }
 
     /// This shard's jobs (on all cores), as a shard file.
+    /// Each job's estimated cost in simulation runs: a point is one run; a boundary search scans
+    /// 16 + 15 grid points (sweep::boundaries) and bisects each onset to `tol`.
+    fn costs(&self) -> Vec<f64> {
+        let bisection = (0.05 / self.tol).log2().max(0.0).ceil();
+        self.tasks.iter().map(|t| match t {
+            Task::Bounds(..) => 31.0 + 2.0 * bisection,
+            Task::Point(..) => 1.0,
+        }).collect()
+    }
+
     fn shard(&self, shard: Shard, progress: bool) -> Result<ShardFile<SweepResult>, String> {
-        let jobs = shard.jobs(self.tasks.len());
+        let jobs = shard.jobs_by_cost(&self.costs());
         let results = self.compute(&jobs, progress)?;
         Ok(ShardFile {
             study: SWEEP_STUDY.into(),
@@ -434,7 +444,19 @@ pub fn run_shard(opts: &Options, shard: Shard, out: &Path) -> Result<String, Str
     let plan = Sweeps::plan(&inp, opts.quick)?;
     let file = plan.shard(shard, opts.progress)?;
     file.write(out)?;
-    Ok(format!("shard {shard} of the {SWEEP_STUDY}{}: {} of {} jobs, results in {}", if opts.quick { " (--quick)" } else { "" }, file.results.len(), file.total, out.display()))
+    let loads = cosim::shard::loads(shard.n, &plan.costs());
+    let (lo, hi) = loads.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &l| (lo.min(l), hi.max(l)));
+    Ok(format!(
+        "shard {shard} of the {SWEEP_STUDY}{}: {} of {} jobs, {:.0} of {:.0} estimated runs (shards {:.0}..{:.0}), results in {}",
+        if opts.quick { " (--quick)" } else { "" },
+        file.results.len(),
+        file.total,
+        loads[shard.k - 1],
+        loads.iter().sum::<f64>(),
+        lo,
+        hi,
+        out.display()
+    ))
 }
 
 #[cfg(test)]

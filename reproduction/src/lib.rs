@@ -51,6 +51,24 @@ pub struct Outcome {
     pub summary: String,
 }
 
+impl Outcome {
+    /// Every target the reproduction misses, one line each: a model table above the rms target
+    /// or with cells outside tolerance, a checked statement that does not hold (`--strict`).
+    pub fn missed(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for t in self.tables.iter().filter(|t| t.target) {
+            let rms = t.rms_log().unwrap_or(f64::NAN);
+            if !(rms <= report::RMS_LOG_TARGET) || t.failures() > 0 {
+                out.push(format!("Table {}: rms ln(ours/thesis) {rms:.3} (target {}), {} cells outside tolerance", t.id, report::RMS_LOG_TARGET, t.failures()));
+            }
+        }
+        for s in self.statements.iter().filter(|s| !s.holds) {
+            out.push(format!("statement does not hold: {} (thesis {}, ours {})", s.what, s.thesis, s.ours));
+        }
+        out
+    }
+}
+
 /// The checkout this binary was built from: only `--calibrate`, which rewrites the committed
 /// data (fmu-ride/data/calibration.toml, harness/scenarios), needs it.
 pub fn checkout() -> Result<PathBuf, String> {

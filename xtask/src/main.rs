@@ -1,6 +1,8 @@
-//! Project tasks. `cargo xtask fmu [NAME...]` builds the FMUs' shared libraries in release mode and
-//! packages each into target/fmu/<Name>.fmu (modelDescription.xml and documentation generated
-//! from the model's variable table by fmi2-slave).
+//! Project tasks. `cargo xtask fmu [--install] [NAME...]` builds the FMUs' shared libraries in
+//! release mode and packages each into target/fmu/<Name>.fmu (modelDescription.xml and
+//! documentation generated from the model's variable table by fmi2-slave); `--install` also
+//! copies them into the data directory an installed `harness` searches
+//! ($XDG_DATA_HOME/harness/fmu, default ~/.local/share/harness/fmu).
 
 use fmi2_slave::Model;
 use fmi2_slave::package::write_fmu;
@@ -28,7 +30,10 @@ fn target_dir() -> PathBuf {
     std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target"))
 }
 
-fn package(selected: &[String]) -> Result<(), String> {
+fn package(args: &[String]) -> Result<(), String> {
+    let install = args.iter().any(|a| a == "--install");
+    let selected: Vec<String> = args.iter().filter(|a| *a != "--install").cloned().collect();
+    let selected = &selected[..];
     let all = fmus();
     let chosen: Vec<&Fmu> = all.iter().filter(|f| selected.is_empty() || selected.iter().any(|s| s == f.name)).collect();
     if chosen.is_empty() {
@@ -49,16 +54,33 @@ fn package(selected: &[String]) -> Result<(), String> {
     for f in chosen {
         let library = release.join(format!("lib{}.so", f.library));
         let path = (f.write)(&library, &out)?;
-        println!("{}", path.canonicalize().unwrap_or(path).display());
+        println!("{}", path.canonicalize().unwrap_or(path.clone()).display());
+        if install {
+            let dir = data_dir().ok_or("--install: neither XDG_DATA_HOME nor HOME is set")?;
+            std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            let to = dir.join(path.file_name().ok_or("packaged FMU without a file name")?);
+            std::fs::copy(&path, &to).map_err(|e| format!("{}: {e}", to.display()))?;
+            println!("installed {}", to.display());
+        }
     }
     Ok(())
+}
+
+/// The harness's FMU data directory (cosim::fmu::locate::data_dir; the same rule, restated here
+/// so xtask does not build the engine).
+fn data_dir() -> Option<PathBuf> {
+    let base = std::env::var_os("XDG_DATA_HOME")
+        .filter(|v| !v.is_empty())
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local").join("share")))?;
+    Some(base.join("harness").join("fmu"))
 }
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("fmu") => package(&args[1..]),
-        _ => Err("usage: cargo xtask fmu [NAME...]   build and package the FMUs into target/fmu/".into()),
+        _ => Err("usage: cargo xtask fmu [--install] [NAME...]   build and package the FMUs into target/fmu/ (--install: also into ~/.local/share/harness/fmu)".into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
