@@ -14,6 +14,9 @@
 //! transmit stays within f_s, and slips against f_s otherwise. Stick/slip switches and stop
 //! contacts are located as events (bisection on the step length of an adaptive Dormand-Prince
 //! 5(4) integrator), so there is no chattering and no dependence on the communication step.
+//! The floor's velocity may jump where the master sets a new one: m_s keeps its own (friction is
+//! bounded, it cannot pass an impulse), so the friction state is chosen afresh from the relative
+//! velocity at the start of every step, and outputs use the state the current inputs imply.
 
 use crate::params::{Configuration, Resolved};
 use serde::{Deserialize, Serialize};
@@ -71,32 +74,28 @@ pub struct Seat {
     pub rtol: f64,
     /// Step-size guess carried between calls.
     h_guess: f64,
-    /// The exact step of the smooth motion for the last step length (rebuilt when missing).
+    /// Exact steps of the smooth motion for the last few step lengths: a pure function of `p`
+    /// (fixed for a seat's life) and the step length, so a restored state that rebuilds them
+    /// continues with the same bits.
     #[serde(skip)]
-    exact: ExactStep,
+    exact: ExactSteps,
 }
 
 /// Between events, without friction and off the end stops, the seat under a base moving as
 /// z_c + v_c tau is linear and time-invariant in Y = [z_s, v_s, z_h, v_h, z_c, v_c] (z_c' = v_c,
 /// v_c' = 0): Y(h) = exp(A h) Y(0). The first four rows of exp(A h) are this step; a few
 /// products instead of the seven derivative evaluations of a Dormand-Prince step (and exact).
-#[derive(Debug, Clone)]
-struct ExactStep {
-    h: f64,
-    rows: [[f64; 6]; 4],
-    /// A step length seen once: the exponential (a few microseconds) is computed when it comes
-    /// again, so a master that varies its step every time keeps the integrator's cost.
-    seen: f64,
-}
-
-impl Default for ExactStep {
-    fn default() -> Self {
-        ExactStep { h: f64::NAN, rows: [[0.0; 6]; 4], seen: f64::NAN }
-    }
+/// Keyed by the step length's bits, with no tolerance: a master stepping t_n = n h passes
+/// t_n+1 - t_n, a few values within an ulp of t of h, which these slots hold.
+#[derive(Debug, Clone, Default)]
+struct ExactSteps {
+    slots: [Option<(f64, [[f64; 6]; 4])>; 4],
+    /// The slot a new step length replaces.
+    next: usize,
 }
 
 /// A cache of what the parameters imply: seats that are equal may differ in what they computed.
-impl PartialEq for ExactStep {
+impl PartialEq for ExactSteps {
     fn eq(&self, _: &Self) -> bool {
         true
     }
@@ -153,7 +152,7 @@ const MAX_SUBSTEPS: usize = 1_000_000;
 impl Seat {
     /// At static equilibrium on a floor at `z_c` moving at `v_c`.
     pub fn at_rest(p: Resolved, z_c: f64, v_c: f64) -> Self {
-        Seat { p, y: [z_c, v_c, z_c, v_c], friction: Friction::Slip(0), rtol: 1e-9, h_guess: 1e-3, exact: ExactStep::default() }
+        Seat { p, y: [z_c, v_c, z_c, v_c], friction: Friction::Slip(0), rtol: 1e-9, h_guess: 1e-3, exact: ExactSteps::default() }
     }
 
     /// Whether the motion is smooth and linear now: no friction (or cushion only) and, with a
@@ -162,41 +161,48 @@ impl Seat {
         self.cushion_only() || (self.p.f_s == 0.0 && (y[0] - z_c).abs() - self.p.delta_s <= 0.0)
     }
 
-    /// The exact step for `h` (reused for steps that differ from the last by the rounding of a
-    /// master's communication time, `slack` absolute); None for a step length not seen before.
-    fn exact_rows(&mut self, h: f64, slack: f64) -> Option<&[[f64; 6]; 4]> {
-        let same = |a: f64| (a - h).abs() <= 1e-12 * h + slack;
-        if !same(self.exact.h) {
-            if !same(self.exact.seen) {
-                self.exact.seen = h;
-                return None;
+    /// The first four rows of exp(A h), from the cache or computed (a few microseconds).
+    fn exact_rows(&mut self, h: f64) -> &[[f64; 6]; 4] {
+        let hit = self.exact.slots.iter().position(|s| s.as_ref().is_some_and(|(k, _)| k.to_bits() == h.to_bits()));
+        let slot = match hit {
+            Some(i) => i,
+            None => {
+                let i = self.exact.next;
+                self.exact.next = (i + 1) % self.exact.slots.len();
+                let e = expm6(&self.smooth_matrix().map(|r| r.map(|x| x * h)));
+                self.exact.slots[i] = Some((h, [e[0], e[1], e[2], e[3]]));
+                i
             }
-            let p = &self.p;
-            let mut a = [[0.0; 6]; 6];
-            // z_s' = v_s, z_h' = v_h, z_c' = v_c.
-            a[0][1] = 1.0;
-            a[2][3] = 1.0;
-            a[4][5] = 1.0;
-            // m_h v_h' = -(k_h (z_h - z_s) + c_h (v_h - v_s)).
-            a[3] = [p.k_h / p.m_h, p.c_h / p.m_h, -p.k_h / p.m_h, -p.c_h / p.m_h, 0.0, 0.0];
-            if self.cushion_only() {
-                // m_s moves with the floor: z_s' = v_c, v_s' = 0.
-                a[0] = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
-            } else {
-                // m_s v_s' = F_h - k_s (z_s - z_c) - c_s (v_s - v_c).
-                a[1] = [(-p.k_h - p.k_s) / p.m_s, (-p.c_h - p.c_s) / p.m_s, p.k_h / p.m_s, p.c_h / p.m_s, p.k_s / p.m_s, p.c_s / p.m_s];
-            }
-            let e = expm6(&a.map(|r| r.map(|x| x * h)));
-            self.exact = ExactStep { h, rows: [e[0], e[1], e[2], e[3]], seen: h };
+        };
+        &self.exact.slots[slot].as_ref().expect("filled above").1
+    }
+
+    /// A of the smooth motion in Y = [z_s, v_s, z_h, v_h, z_c, v_c].
+    fn smooth_matrix(&self) -> [[f64; 6]; 6] {
+        let p = &self.p;
+        let mut a = [[0.0; 6]; 6];
+        // z_s' = v_s, z_h' = v_h, z_c' = v_c.
+        a[0][1] = 1.0;
+        a[2][3] = 1.0;
+        a[4][5] = 1.0;
+        // m_h v_h' = -(k_h (z_h - z_s) + c_h (v_h - v_s)).
+        a[3] = [p.k_h / p.m_h, p.c_h / p.m_h, -p.k_h / p.m_h, -p.c_h / p.m_h, 0.0, 0.0];
+        if self.cushion_only() {
+            // m_s moves with the floor: z_s' = v_c, v_s' = 0.
+            a[0] = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+        } else {
+            // m_s v_s' = F_h - k_s (z_s - z_c) - c_s (v_s - v_c).
+            a[1] = [(-p.k_h - p.k_s) / p.m_s, (-p.c_h - p.c_s) / p.m_s, p.k_h / p.m_s, p.c_h / p.m_s, p.k_s / p.m_s, p.c_s / p.m_s];
         }
-        Some(&self.exact.rows)
+        a
     }
 
     fn cushion_only(&self) -> bool {
         self.p.configuration == Configuration::CushionOnly
     }
 
-    fn stop_force(&self, r: f64) -> f64 {
+    /// F_stop(r): pushes back towards the middle only beyond the half travel.
+    pub fn stop_force(&self, r: f64) -> f64 {
         let excess = r.abs() - self.p.delta_s;
         if excess > 0.0 { self.p.k_st * excess * r.signum() } else { 0.0 }
     }
@@ -211,32 +217,51 @@ impl Seat {
         self.cushion_force(y) - self.p.k_s * r - self.stop_force(r) - self.p.m_s * base[2]
     }
 
-    /// F_s: the force of the suspension on m_s (downwards when positive) and on the floor (upwards).
-    pub fn suspension_force(&self, y: &State, base: [f64; 3]) -> f64 {
+    /// The friction force on m_s (downwards when positive) in friction state `friction`.
+    fn friction_force_in(&self, friction: Friction, y: &State, base: [f64; 3]) -> f64 {
+        match friction {
+            Friction::Stick => self.stick_demand(y, base),
+            Friction::Slip(dir) => self.p.f_s * dir as f64,
+        }
+    }
+
+    /// The friction force on m_s (downwards when positive) in the current friction state: in
+    /// slip it opposes the relative velocity, so its power on the relative motion is >= 0.
+    pub fn friction_force(&self, y: &State, base: [f64; 3]) -> f64 {
+        self.friction_force_in(self.friction, y, base)
+    }
+
+    fn suspension_force_in(&self, friction: Friction, y: &State, base: [f64; 3]) -> f64 {
         if self.cushion_only() {
             return self.cushion_force(y) - self.p.m_s * base[2];
         }
         let r = y[0] - base[0];
-        let elastic = self.p.k_s * r + self.p.c_s * (y[1] - base[1]) + self.stop_force(r);
-        match self.friction {
-            Friction::Stick => elastic + self.stick_demand(y, base),
-            Friction::Slip(dir) => elastic + self.p.f_s * dir as f64,
-        }
+        self.p.k_s * r + self.p.c_s * (y[1] - base[1]) + self.stop_force(r) + self.friction_force_in(friction, y, base)
     }
 
-    fn derivative(&self, y: &State, base: [f64; 3]) -> State {
+    /// F_s: the force of the suspension on m_s (downwards when positive) and on the floor
+    /// (upwards), with the friction state this floor motion implies (see [`Seat::settled`]).
+    pub fn suspension_force(&self, y: &State, base: [f64; 3]) -> f64 {
+        self.suspension_force_in(self.settled(y, base), y, base)
+    }
+
+    fn derivative_in(&self, friction: Friction, y: &State, base: [f64; 3]) -> State {
         let f_h = self.cushion_force(y);
         let a_h = -f_h / self.p.m_h;
-        if self.cushion_only() || self.friction == Friction::Stick {
+        if self.cushion_only() || friction == Friction::Stick {
             return [base[1], base[2], y[3], a_h];
         }
-        let a_s = (f_h - self.suspension_force(y, base)) / self.p.m_s;
+        let a_s = (f_h - self.suspension_force_in(friction, y, base)) / self.p.m_s;
         [y[1], a_s, y[3], a_h]
     }
 
-    /// Accelerations [a_s, a_h] at the current state.
+    fn derivative(&self, y: &State, base: [f64; 3]) -> State {
+        self.derivative_in(self.friction, y, base)
+    }
+
+    /// Accelerations [a_s, a_h] at the current state, on a floor moving as `base` now.
     pub fn accelerations(&self, base: [f64; 3]) -> [f64; 2] {
-        let d = self.derivative(&self.y, base);
+        let d = self.derivative_in(self.settled(&self.y, base), &self.y, base);
         [d[1], d[3]]
     }
 
@@ -314,51 +339,56 @@ impl Seat {
         }
     }
 
-    /// Chooses the friction state consistent with the current state (used at initialisation).
-    pub fn settle_friction(&mut self, base: [f64; 3]) {
+    /// The friction state that state `y` on a floor moving as `base` implies: slip against the
+    /// relative velocity while there is one; at none, stick if the force needed to keep m_s on
+    /// the floor is within f_s, else slip in the direction that force would move it.
+    pub fn settled(&self, y: &State, base: [f64; 3]) -> Friction {
         if self.cushion_only() || self.p.f_s == 0.0 {
-            self.friction = Friction::Slip(0);
-            return;
+            return Friction::Slip(0);
         }
-        let rel_v = self.y[1] - base[1];
+        let rel_v = y[1] - base[1];
         if rel_v != 0.0 {
-            self.friction = Friction::Slip(rel_v.signum() as i8);
-        } else {
-            self.friction = Friction::Stick;
-            self.switch(base);
+            return Friction::Slip(rel_v.signum() as i8);
         }
+        let demand = self.stick_demand(y, base);
+        if demand.abs() <= self.p.f_s { Friction::Stick } else { Friction::Slip(demand.signum() as i8) }
+    }
+
+    /// Takes on the friction state the current state and floor motion imply.
+    pub fn settle_friction(&mut self, base: [f64; 3]) {
+        self.friction = self.settled(&self.y, base);
     }
 
     /// Advances by `h` under the base motion; event-located, error-controlled.
     pub fn advance(&mut self, h: f64, base: &impl BaseMotion) -> Result<StepStats, String> {
-        self.advance_at(0.0, h, base)
+        self.advance_observed(h, base, |_, _, _| ())
     }
 
-    /// [`Seat::advance`] from communication time `time` (for the step length's rounding slack).
-    pub fn advance_at(&mut self, time: f64, h: f64, base: &impl BaseMotion) -> Result<StepStats, String> {
+    /// [`Seat::advance`], calling `observe(tau, seat, base)` at the start (after the friction
+    /// state is chosen), after every internal step and after every event's switch.
+    pub fn advance_observed(&mut self, h: f64, base: &impl BaseMotion, mut observe: impl FnMut(f64, &Seat, [f64; 3])) -> Result<StepStats, String> {
         let mut stats = StepStats::default();
         let mut tau = 0.0;
         let start = base.at(0.0);
-        if self.cushion_only() || self.friction == Friction::Stick {
-            // Carried by the floor: take on the velocity the floor has now (it may have changed
-            // at the communication point), then see whether the suspension still sticks.
+        if self.cushion_only() {
+            // m_s rides the floor: it takes on the velocity the floor has now.
             self.y[1] = start[1];
-            self.switch(start);
-        } else if self.friction == Friction::Slip(0) && self.p.f_s > 0.0 {
+        } else {
+            // The floor's velocity may have changed at the communication point, and with it the
+            // relative velocity's sign: friction opposes the relative motion there is now.
             self.settle_friction(start);
         }
+        observe(0.0, self, start);
         if let Some((z, v)) = base.linear().filter(|&(z, _)| self.smooth_linear(&self.y, z)) {
             let y0 = [self.y[0], self.y[1], self.y[2], self.y[3], z, v];
-            // Masters stepping t_n = n h pass t_n+1 - t_n, which differs from h by a few ulp of t.
-            // The rows by reference: the cached exponential's, not a copy per step.
-            if let Some(rows) = self.exact_rows(h, 8.0 * f64::EPSILON * (time.abs() + h)) {
-                let y1: State = std::array::from_fn(|i| rows[i].iter().zip(&y0).map(|(a, b)| a * b).sum());
-                // Off the stops at the end too (else the DP path below locates the contact).
-                if y1.iter().all(|v| v.is_finite()) && self.smooth_linear(&y1, z + v * h) {
-                    self.y = y1;
-                    stats.steps = 1;
-                    tau = h;
-                }
+            let rows = self.exact_rows(h);
+            let y1: State = std::array::from_fn(|i| rows[i].iter().zip(&y0).map(|(a, b)| a * b).sum());
+            // Off the stops at the end too (else the DP path below locates the contact).
+            if y1.iter().all(|v| v.is_finite()) && self.smooth_linear(&y1, z + v * h) {
+                self.y = y1;
+                stats.steps = 1;
+                tau = h;
+                observe(tau, self, base.at(tau));
             }
         }
         while tau < h {
@@ -402,6 +432,7 @@ impl Seat {
                 tau += dt;
                 self.h_guess = dt * (0.9 * err.max(1e-10).powf(-0.2)).min(5.0);
             }
+            observe(tau, self, base.at(tau));
         }
         if self.cushion_only() || self.friction == Friction::Stick {
             // The suspension mass is carried by the floor: keep it exactly on it.

@@ -38,8 +38,13 @@ impl SeatFmu {
         self.floor_v = v;
     }
 
+    /// The floor now. With a suspension its acceleration is the estimate from successive
+    /// floor.v: under the hold a stuck m_s takes the floor's velocity changes at the
+    /// communication points (in slips too short to see at a step's end), so the force and the
+    /// stick/slip state an output reports need it (cushion only: see `seat.a`).
     fn base(&self) -> [f64; 3] {
-        [self.base_z, self.floor_v, 0.0]
+        let a = if self.seat.p.configuration == crate::params::Configuration::CushionOnly { 0.0 } else { self.floor_a };
+        [self.base_z, self.floor_v, a]
     }
 
     pub fn force(&self) -> f64 {
@@ -115,10 +120,10 @@ impl Model for SeatFmu {
         Ok(())
     }
 
-    fn do_step(&mut self, time: f64, step: f64) -> Result<(), StepError> {
+    fn do_step(&mut self, _time: f64, step: f64) -> Result<(), StepError> {
         self.floor_a = (self.floor_v - self.floor_v_prev) / step;
         self.floor_v_prev = self.floor_v;
-        self.seat.advance_at(time, step, &LinearHold { z: self.base_z, v: self.floor_v }).map_err(StepError::Discard)?;
+        self.seat.advance(step, &LinearHold { z: self.base_z, v: self.floor_v }).map_err(StepError::Discard)?;
         self.base_z += self.floor_v * step;
         Ok(())
     }
