@@ -87,11 +87,16 @@ impl Seat {
 
     /// A suspension seat with friction, ready to step at t = 0.
     fn initialised(&self, name: &str) -> fmi2Component {
+        self.initialised_with(name, 25.0)
+    }
+
+    /// A suspension seat with friction `f_s` (0: the exact step of the smooth motion), ready to step at t = 0.
+    fn initialised_with(&self, name: &str, f_s: f64) -> fmi2Component {
         let inst = self.new_instance(name);
         unsafe {
             let configuration = [self.fmu.vr("configuration")];
             assert_eq!((self.set_integer)(inst, configuration.as_ptr(), 1, [2].as_ptr()), OK);
-            assert_eq!(self.set(inst, &["f_s", "delta_s"], &[25.0, 0.01]), OK);
+            assert_eq!(self.set(inst, &["f_s", "delta_s"], &[f_s, 0.01]), OK);
             assert_eq!((self.setup)(inst, 0, 0.0, 0.0, 0, 0.0), OK);
             assert_eq!((self.enter)(inst), OK);
             assert_eq!((self.exit)(inst), OK);
@@ -255,10 +260,19 @@ fn two_instances_on_two_threads_equal_one_alone() {
     }
 }
 
+/// Bit for bit (`assert_eq!` on f64), also without friction, where the steps off the stops are
+/// exact and their cached exponential is not in the serialized state (issue 13).
 #[test]
 fn fmu_state_get_set_and_serialize_reproduce_the_continuation() {
     let seat = Seat::open();
-    let a = seat.initialised("state-a");
+    for f_s in [25.0, 0.0] {
+        let (name_a, name_b) = (format!("state-a-{f_s}"), format!("state-b-{f_s}"));
+        state_round_trip(&seat, &name_a, &name_b, f_s);
+    }
+}
+
+fn state_round_trip(seat: &Seat, name_a: &str, name_b: &str, f_s: f64) {
+    let a = seat.initialised_with(name_a, f_s);
     seat.run(a, 0.0, 700);
     unsafe {
         let mut state: fmi2FMUstate = null_mut();
@@ -271,9 +285,9 @@ fn fmu_state_get_set_and_serialize_reproduce_the_continuation() {
         let mut size = 0usize;
         assert_eq!((seat.state_size)(a, state, &mut size), OK);
         let mut bytes = vec![0 as fmi2Byte; size];
-        assert_refused((seat.serialize)(a, state, bytes.as_mut_ptr(), size - 1), "state-a", "is smaller than the state's");
+        assert_refused((seat.serialize)(a, state, bytes.as_mut_ptr(), size - 1), name_a, "is smaller than the state's");
         assert_eq!((seat.serialize)(a, state, bytes.as_mut_ptr(), size), OK);
-        let b = seat.new_instance("state-b");
+        let b = seat.new_instance(name_b);
         let mut restored: fmi2FMUstate = null_mut();
         assert_eq!((seat.deserialize)(b, bytes.as_ptr(), size, &mut restored), OK);
         assert_eq!((seat.set_state)(b, restored), OK);
@@ -281,7 +295,7 @@ fn fmu_state_get_set_and_serialize_reproduce_the_continuation() {
         // Corrupt or foreign bytes are refused, with the reason.
         bytes[3] ^= 0x55;
         let mut bad: fmi2FMUstate = null_mut();
-        assert_refused((seat.deserialize)(b, bytes.as_ptr(), size, &mut bad), "state-b", "not a serialized FMU state");
+        assert_refused((seat.deserialize)(b, bytes.as_ptr(), size, &mut bad), name_b, "not a serialized FMU state");
         assert_eq!((seat.free_state)(a, &mut state), OK);
         assert!(state.is_null());
         assert_eq!((seat.free_state)(b, &mut restored), OK);
