@@ -87,7 +87,7 @@ unsafe fn with_instance<M: Model>(c: fmi2Component, body: impl FnOnce(&mut Insta
     };
     let instance = &mut component.instance;
     match catch_unwind(AssertUnwindSafe(|| body(&mut *instance))) {
-        Ok(s) => status(s),
+        Ok(s) => status(instance.settle(s)),
         Err(payload) => {
             instance.state = State::Error;
             instance.error(format!("internal error (caught panic: {}); call fmi2Reset or fmi2FreeInstance", panic_text(payload.as_ref())));
@@ -634,4 +634,73 @@ pub fn real_status<M: Model>(kind: fmi2StatusKind, inst: &Instance<M>) -> Option
 pub fn boolean_status<M: Model>(kind: fmi2StatusKind, _inst: &Instance<M>) -> Option<fmi2Boolean> {
     // The slave never asks to terminate on its own.
     (kind == fmi2StatusKind_fmi2Terminated).then_some(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::StepError;
+    use crate::variable::Variable;
+    use serde::{Deserialize, Serialize};
+
+    #[derive(Debug, Clone, Default, Serialize, Deserialize)]
+    struct Probe {
+        u: f64,
+    }
+
+    impl Model for Probe {
+        const NAME: &'static str = "Probe";
+        const DESCRIPTION: &'static str = "";
+        const DOCUMENTATION: &'static str = "";
+        fn variables() -> Vec<Variable<Self>> {
+            vec![Variable::input("u", "", |m: &Probe| m.u, |m: &mut Probe, x| m.u = x)]
+        }
+        fn initialize(&mut self, _t: f64) -> Result<(), String> {
+            Ok(())
+        }
+        fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), StepError> {
+            Ok(())
+        }
+    }
+
+    fn stepping() -> fmi2Component {
+        let guid = std::ffi::CString::new(description::guid::<Probe>()).unwrap();
+        let functions = fmi2CallbackFunctions { logger: None, allocateMemory: None, freeMemory: None, stepFinished: None, componentEnvironment: std::ptr::null_mut() };
+        unsafe {
+            let c = instantiate::<Probe>(c"p".as_ptr(), fmi2Type_fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &functions, 0, 0);
+            assert!(!c.is_null());
+            assert_eq!(enter_initialization_mode::<Probe>(c), fmi2Status_fmi2OK);
+            assert_eq!(exit_initialization_mode::<Probe>(c), fmi2Status_fmi2OK);
+            c
+        }
+    }
+
+    /// Whatever returned the status, the boundary moves the instance: Error allows only restore,
+    /// reset and free (and the getters); Fatal only free.
+    #[test]
+    fn error_and_fatal_statuses_set_the_state() {
+        unsafe {
+            let c = stepping();
+            let mut saved: fmi2FMUstate = std::ptr::null_mut();
+            assert_eq!(get_fmu_state::<Probe>(c, &mut saved), fmi2Status_fmi2OK);
+            assert_eq!(with_instance::<Probe>(c, |_| Status::Error), fmi2Status_fmi2Error);
+            assert_eq!(do_step::<Probe>(c, 0.0, 1e-3, 0), fmi2Status_fmi2Error);
+            assert_eq!(set_real::<Probe>(c, [0].as_ptr(), 1, [1.0].as_ptr()), fmi2Status_fmi2Error);
+            let mut u = [f64::NAN];
+            assert_eq!(get_real::<Probe>(c, [0].as_ptr(), 1, u.as_mut_ptr()), fmi2Status_fmi2OK);
+            assert_eq!(set_fmu_state::<Probe>(c, saved), fmi2Status_fmi2OK);
+            assert_eq!(do_step::<Probe>(c, 0.0, 1e-3, 0), fmi2Status_fmi2OK);
+            assert_eq!(with_instance::<Probe>(c, |_| Status::Error), fmi2Status_fmi2Error);
+            assert_eq!(reset::<Probe>(c), fmi2Status_fmi2OK);
+            assert_eq!(enter_initialization_mode::<Probe>(c), fmi2Status_fmi2OK);
+            assert_eq!(with_instance::<Probe>(c, |_| Status::Fatal), fmi2Status_fmi2Fatal);
+            for status in [reset::<Probe>(c), set_fmu_state::<Probe>(c, saved), get_real::<Probe>(c, [0].as_ptr(), 1, u.as_mut_ptr()), exit_initialization_mode::<Probe>(c)] {
+                assert_eq!(status, fmi2Status_fmi2Error);
+            }
+            // A refusal in the fatal state does not make it merely erroneous.
+            assert_eq!(component::<Probe>(c).map(|c| c.instance.state), Some(State::Fatal));
+            assert_eq!(free_fmu_state::<Probe>(c, &mut saved), fmi2Status_fmi2Error);
+            free_instance::<Probe>(c);
+        }
+    }
 }

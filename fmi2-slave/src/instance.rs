@@ -242,6 +242,18 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// The state a call's status leaves the instance in (FMI 2.0 section 2.1.3): after fmi2Error
+    /// the simulation cannot be continued, only restored (fmi2SetFMUstate), reset or freed; after
+    /// fmi2Fatal only freed. The C boundary applies it to every call, so no path can forget it.
+    pub fn settle(&mut self, status: Status) -> Status {
+        match status {
+            Status::Error if self.state != State::Fatal => self.state = State::Error,
+            Status::Fatal => self.state = State::Fatal,
+            _ => {}
+        }
+        status
+    }
+
     pub fn error(&self, message: impl AsRef<str>) -> Status {
         self.logger.log(Status::Error, Category::StatusError, message.as_ref());
         Status::Error
@@ -262,7 +274,12 @@ impl<M: Model> Instance<M> {
     #[cold]
     #[inline(never)]
     fn refuse_call(&self, call: Call) -> Status {
-        self.error(format!("{} is not allowed in state {:?} (see the FMI 2.0 co-simulation state machine)", call.function_name(), self.state))
+        let why = match self.state {
+            State::Error => ": a call returned fmi2Error; continue with fmi2SetFMUstate, fmi2Reset or fmi2FreeInstance",
+            State::Fatal => ": a call returned fmi2Fatal; only fmi2FreeInstance is allowed",
+            _ => " (see the FMI 2.0 co-simulation state machine)",
+        };
+        self.error(format!("{} is not allowed in state {:?}{why}", call.function_name(), self.state))
     }
 
     pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Status {

@@ -137,19 +137,39 @@ fn illegal_call_sequences_are_refused_and_reset_recovers() {
     let vr = [seat.fmu.vr("seat.force")];
     let mut out = [0.0];
     unsafe {
-        assert_refused((seat.do_step)(inst, 0.0, 1e-3, 0), name, "fmi2DoStep is not allowed in state Instantiated");
-        assert_refused((seat.get_real)(inst, vr.as_ptr(), 1, out.as_mut_ptr()), name, "not allowed in state Instantiated");
-        assert_refused((seat.exit)(inst), name, "fmi2ExitInitializationMode is not allowed");
-        assert_refused((seat.terminate)(inst), name, "fmi2Terminate is not allowed");
+        // Each refusal is an fmi2Error, after which only a reset (or a state restore) continues.
+        for call in [0, 1, 2, 3] {
+            let (status, expected) = match call {
+                0 => ((seat.do_step)(inst, 0.0, 1e-3, 0), "fmi2DoStep is not allowed in state Instantiated"),
+                1 => ((seat.get_real)(inst, vr.as_ptr(), 1, out.as_mut_ptr()), "not allowed in state Instantiated"),
+                2 => ((seat.exit)(inst), "fmi2ExitInitializationMode is not allowed"),
+                _ => ((seat.terminate)(inst), "fmi2Terminate is not allowed"),
+            };
+            assert_refused(status, name, expected);
+            assert_eq!((seat.reset)(inst), OK);
+        }
+        for call in [0, 1] {
+            assert_eq!((seat.enter)(inst), OK);
+            let (status, expected) = match call {
+                0 => ((seat.enter)(inst), "fmi2EnterInitializationMode is not allowed in state InitializationMode"),
+                _ => ((seat.setup)(inst, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment is not allowed"),
+            };
+            assert_refused(status, name, expected);
+            assert_eq!((seat.reset)(inst), OK);
+        }
         assert_eq!((seat.enter)(inst), OK);
-        assert_refused((seat.enter)(inst), name, "fmi2EnterInitializationMode is not allowed in state InitializationMode");
-        assert_refused((seat.setup)(inst, 0, 0.0, 0.0, 0, 0.0), name, "fmi2SetupExperiment is not allowed");
         assert_eq!((seat.exit)(inst), OK);
-        // A fixed parameter after initialisation, an output at any time.
+        // A fixed parameter after initialisation, an output at any time; the state restore
+        // brings the instance back to where it was.
+        let mut stepping: fmi2FMUstate = null_mut();
+        assert_eq!((seat.get_state)(inst, &mut stepping), OK);
         assert_refused(seat.set(inst, &["m_h"], &[80.0]), name, "'m_h' (Parameter, Fixed) cannot be set in state StepComplete");
+        assert_eq!((seat.set_state)(inst, stepping), OK);
         assert_refused(seat.set(inst, &["seat.force"], &[1.0]), name, "'seat.force' (Output) cannot be set");
+        assert_eq!((seat.set_state)(inst, stepping), OK);
         assert_eq!((seat.terminate)(inst), OK);
         assert_refused((seat.do_step)(inst, 0.0, 1e-3, 0), name, "fmi2DoStep is not allowed in state Terminated");
+        assert_eq!((seat.free_state)(inst, &mut stepping), OK);
         assert_eq!((seat.reset)(inst), OK);
     }
     // After the reset the instance behaves exactly like a new one.
@@ -168,34 +188,105 @@ fn illegal_call_sequences_are_refused_and_reset_recovers() {
     }
 }
 
+/// FMI 2.0 section 2.1.3: after fmi2Error "the simulation cannot be continued"; only a state
+/// restore, a reset or freeing the instance (and reading values, for debugging) is allowed.
+#[test]
+fn after_an_error_only_restore_reset_and_free_continue() {
+    let seat = Seat::open();
+    let name = "error-state";
+    let reference = seat.initialised("error-reference");
+    let (head, tail) = (seat.run(reference, 0.0, 100), seat.run(reference, 0.1, 200));
+    let inst = seat.initialised(name);
+    assert_eq!(seat.run(inst, 0.0, 100), head);
+    unsafe {
+        let mut saved: fmi2FMUstate = null_mut();
+        assert_eq!((seat.get_state)(inst, &mut saved), OK);
+        let mut out = [0.0];
+        assert_refused((seat.get_real)(inst, [9999].as_ptr(), 1, out.as_mut_ptr()), name, "unknown Real value reference 9999");
+        // The step a failed GetReal used to let through.
+        assert_refused((seat.do_step)(inst, 0.1, 1e-3, 0), name, "fmi2DoStep is not allowed in state Error: a call returned fmi2Error");
+        assert_refused(seat.set(inst, &["floor.z"], &[0.0]), name, "fmi2SetReal/Integer/Boolean/String is not allowed in state Error");
+        assert_refused((seat.terminate)(inst), name, "fmi2Terminate is not allowed in state Error");
+        // Values stay readable (for debugging) and are those of the last step.
+        assert_eq!(seat.get(inst, &["seat.force"]), [head[99]]);
+        // A state saved before the error continues exactly as if nothing had happened.
+        assert_eq!((seat.set_state)(inst, saved), OK);
+        assert_eq!(seat.run(inst, 0.1, 200), tail);
+        // An out-of-range input is an error too; the reset recovers, like a new instance.
+        assert_refused(seat.set(inst, &["floor.z"], &[f64::INFINITY]), name, "floor.z = inf is not a finite number");
+        assert_refused((seat.do_step)(inst, 0.3, 1e-3, 0), name, "fmi2DoStep is not allowed in state Error");
+        assert_eq!((seat.reset)(inst), OK);
+        assert_eq!((seat.set_integer)(inst, [seat.fmu.vr("configuration")].as_ptr(), 1, [2].as_ptr()), OK);
+        assert_eq!(seat.set(inst, &["f_s", "delta_s"], &[25.0, 0.01]), OK);
+        assert_eq!((seat.enter)(inst), OK);
+        // An error in initialisation mode: ExitInitializationMode is refused until the reset.
+        assert_refused((seat.get_real)(inst, [9999].as_ptr(), 1, out.as_mut_ptr()), name, "unknown Real value reference 9999");
+        assert_refused((seat.exit)(inst), name, "fmi2ExitInitializationMode is not allowed in state Error");
+        assert_eq!((seat.reset)(inst), OK);
+        assert_eq!((seat.set_integer)(inst, [seat.fmu.vr("configuration")].as_ptr(), 1, [2].as_ptr()), OK);
+        assert_eq!(seat.set(inst, &["f_s", "delta_s"], &[25.0, 0.01]), OK);
+        assert_eq!((seat.enter)(inst), OK);
+        assert_eq!((seat.exit)(inst), OK);
+        assert_eq!((seat.run(inst, 0.0, 100), seat.run(inst, 0.1, 200)), (head, tail));
+        assert_eq!((seat.free_state)(inst, &mut saved), OK);
+        (seat.free)(inst);
+        (seat.free)(reference);
+    }
+}
+
 #[test]
 fn invalid_arguments_are_refused_with_the_variable_and_range() {
     let seat = Seat::open();
     let name = "arguments";
     let inst = seat.new_instance(name);
+    let mut out = [0.0];
     unsafe {
-        assert_refused(seat.set(inst, &["m_h"], &[f64::NAN]), name, "m_h = NaN is not a finite number (allowed range [1, 500])");
-        assert_refused(seat.set(inst, &["m_h"], &[900.0]), name, "m_h = 900 is outside the allowed range [1, 500] kg");
-        assert_refused((seat.set_real)(inst, null(), 1, [1.0].as_ptr()), name, "vr is a null or misaligned pointer");
-        assert_refused((seat.set_real)(inst, [9999].as_ptr(), 1, [1.0].as_ptr()), name, "unknown Real value reference 9999");
-        assert_refused((seat.set_real)(inst, [seat.fmu.vr("configuration")].as_ptr(), 1, [1.0].as_ptr()), name, "is Integer 'configuration', not a Real variable");
-        assert_refused((seat.set_integer)(inst, [seat.fmu.vr("configuration")].as_ptr(), 1, [5].as_ptr()), name, "configuration = 5 is outside the allowed range [0, 2]");
-        // The refused values were not applied: the defaults still initialise.
+        // Each refusal puts the instance in the error state; the refused value was not applied
+        // (values stay readable there), and restoring the state saved before continues.
+        let mut saved: fmi2FMUstate = null_mut();
+        assert_eq!((seat.get_state)(inst, &mut saved), OK);
+        let m_h = [seat.fmu.vr("m_h")];
+        let configuration = [seat.fmu.vr("configuration")];
+        for case in 0..6 {
+            let (status, expected) = match case {
+                0 => (seat.set(inst, &["m_h"], &[f64::NAN]), "m_h = NaN is not a finite number (allowed range [1, 500])"),
+                1 => (seat.set(inst, &["m_h"], &[900.0]), "m_h = 900 is outside the allowed range [1, 500] kg"),
+                2 => ((seat.set_real)(inst, null(), 1, [1.0].as_ptr()), "vr is a null or misaligned pointer"),
+                3 => ((seat.set_real)(inst, [9999].as_ptr(), 1, [1.0].as_ptr()), "unknown Real value reference 9999"),
+                4 => ((seat.set_real)(inst, configuration.as_ptr(), 1, [1.0].as_ptr()), "is Integer 'configuration', not a Real variable"),
+                _ => ((seat.set_integer)(inst, configuration.as_ptr(), 1, [5].as_ptr()), "configuration = 5 is outside the allowed range [0, 2]"),
+            };
+            assert_refused(status, name, expected);
+            assert_eq!((seat.get_real)(inst, m_h.as_ptr(), 1, out.as_mut_ptr()), OK);
+            assert_eq!(out[0], 53.0);
+            assert_eq!((seat.set_state)(inst, saved), OK);
+        }
+        // The defaults still initialise.
         assert_eq!((seat.enter)(inst), OK);
-        let mut out = [0.0];
+        assert_eq!((seat.get_state)(inst, &mut saved), OK);
         assert_refused((seat.get_real)(inst, [0].as_ptr(), 1, null_mut()), name, "value is a null or misaligned pointer");
-        assert_eq!((seat.get_real)(inst, [seat.fmu.vr("m_h")].as_ptr(), 1, out.as_mut_ptr()), OK);
+        assert_eq!((seat.set_state)(inst, saved), OK);
+        assert_eq!((seat.get_real)(inst, m_h.as_ptr(), 1, out.as_mut_ptr()), OK);
         assert_eq!(out[0], 53.0);
         assert_eq!((seat.exit)(inst), OK);
-        assert_refused((seat.do_step)(inst, 0.0, 0.0, 0), name, "communicationStepSize = 0 must be a positive finite number");
-        assert_refused((seat.do_step)(inst, 0.0, f64::NAN, 0), name, "communicationStepSize = NaN");
-        assert_refused((seat.do_step)(inst, 0.0, -1e-3, 0), name, "must be a positive finite number");
-        assert_refused((seat.do_step)(inst, 0.5, 1e-3, 0), name, "currentCommunicationPoint = 0.5 does not match the FMU's time 0");
+        assert_eq!((seat.get_state)(inst, &mut saved), OK);
+        for case in 0..4 {
+            let (status, expected) = match case {
+                0 => ((seat.do_step)(inst, 0.0, 0.0, 0), "communicationStepSize = 0 must be a positive finite number"),
+                1 => ((seat.do_step)(inst, 0.0, f64::NAN, 0), "communicationStepSize = NaN"),
+                2 => ((seat.do_step)(inst, 0.0, -1e-3, 0), "must be a positive finite number"),
+                _ => ((seat.do_step)(inst, 0.5, 1e-3, 0), "currentCommunicationPoint = 0.5 does not match the FMU's time 0"),
+            };
+            assert_refused(status, name, expected);
+            assert_eq!((seat.set_state)(inst, saved), OK);
+        }
         assert_eq!((seat.do_step)(inst, 0.0, 1e-3, 0), OK);
         // Foreign pointers are refused without being used.
         assert_eq!((seat.do_step)(null_mut(), 0.0, 1e-3, 0), ERROR);
         let mut not_an_instance = [0u64; 64];
         assert_eq!((seat.do_step)(not_an_instance.as_mut_ptr() as fmi2Component, 0.0, 1e-3, 0), ERROR);
+        assert_eq!(not_an_instance, [0u64; 64]);
+        assert_eq!((seat.free_state)(inst, &mut saved), OK);
         (seat.free)(inst);
     }
 }
