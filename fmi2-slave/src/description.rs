@@ -3,8 +3,9 @@
 
 use crate::logging::Category;
 use crate::model::Model;
+use crate::structure::derive;
 use crate::units::base_units;
-use crate::variable::{Access, Causality, Dependencies, Initial, ScalarType, Variability, Variable};
+use crate::variable::{Access, Causality, Initial, ScalarType, Variability, Variable};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 
@@ -68,23 +69,11 @@ pub fn check_table<M: Model>(variables: &[Variable<M>]) -> Result<(), String> {
         if let Some(unit) = v.unit {
             base_units(unit).ok_or_else(|| format!("{}: unit '{unit}' of '{}' is not in the unit table (fmi2-slave/src/units.rs)", M::NAME, v.name))?;
         }
-        if let Dependencies::On(names) = &v.dependencies {
-            for name in names {
-                match variables.iter().find(|w| w.name == *name) {
-                    Some(w) if w.causality == Causality::Input => {}
-                    _ => return Err(format!("{}: '{}' depends on '{name}', which is not an input", M::NAME, v.name)),
-                }
-            }
-        }
         if v.causality == Causality::Input && v.scalar_type() != ScalarType::Real && v.variability == Variability::Continuous {
             return Err(format!("{}: input '{}' must be discrete: only Real variables are continuous", M::NAME, v.name));
         }
     }
     Ok(())
-}
-
-fn index_of<M>(variables: &[Variable<M>], name: &str) -> usize {
-    variables.iter().position(|v| v.name == name).map_or(0, |i| i + 1)
 }
 
 fn join(indices: impl IntoIterator<Item = usize>) -> String {
@@ -208,39 +197,34 @@ pub fn model_description<M: Model>() -> Result<String, String> {
     close(&mut w, "ModelVariables")?;
 
     open(&mut w, "ModelStructure", &[])?;
-    let deps = |v: &Variable<M>| match &v.dependencies {
-        Dependencies::None => Vec::new(),
-        Dependencies::On(names) => {
-            let mut idx: Vec<usize> = names.iter().map(|n| index_of(&variables, n)).collect();
-            idx.sort();
-            idx
-        }
-    };
-    let outputs: Vec<(usize, &Variable<M>)> = variables.iter().enumerate().filter(|(_, v)| v.causality == Causality::Output).map(|(i, v)| (i + 1, v)).collect();
+    // Indices are 1-based; `dependencies` is always written, "" included: without the attribute
+    // an unknown would depend on every known.
+    let structure = derive(&variables)?;
+    let outputs: Vec<usize> = (0..variables.len()).filter(|&i| variables[i].causality == Causality::Output).collect();
     if !outputs.is_empty() {
         open(&mut w, "Outputs", &[])?;
-        for (index, v) in &outputs {
-            empty(&mut w, "Unknown", &[("index", index.to_string()), ("dependencies", join(deps(v)))])?;
+        for &i in &outputs {
+            empty(&mut w, "Unknown", &[("index", (i + 1).to_string()), ("dependencies", join(structure.direct[i].iter().map(|j| j + 1)))])?;
         }
         close(&mut w, "Outputs")?;
     }
     // Initial unknowns: outputs and calculated parameters computed at initialisation; they depend
-    // on their direct inputs and on every parameter (the initial state is computed from them).
-    let parameters: Vec<usize> = variables.iter().enumerate().filter(|(_, v)| v.causality == Causality::Parameter && v.variability != Variability::Constant).map(|(i, _)| i + 1).collect();
-    let initial_unknowns: Vec<(usize, &Variable<M>)> = variables
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| (v.causality == Causality::Output && v.effective_initial() != Some(Initial::Exact)) || v.causality == Causality::CalculatedParameter)
-        .map(|(i, v)| (i + 1, v))
+    // on the inputs that move them then and on every parameter (the initial state is computed
+    // from them).
+    let parameters: Vec<usize> = (0..variables.len()).filter(|&i| variables[i].causality == Causality::Parameter && variables[i].variability != Variability::Constant).collect();
+    let initial_unknowns: Vec<usize> = (0..variables.len())
+        .filter(|&i| {
+            let v = &variables[i];
+            (v.causality == Causality::Output && v.effective_initial() != Some(Initial::Exact)) || v.causality == Causality::CalculatedParameter
+        })
         .collect();
     if !initial_unknowns.is_empty() {
         open(&mut w, "InitialUnknowns", &[])?;
-        for (index, v) in &initial_unknowns {
-            let mut d = deps(v);
-            d.extend(parameters.iter().copied());
-            d.sort();
+        for &i in &initial_unknowns {
+            let mut d: Vec<usize> = structure.initial[i].iter().chain(&parameters).map(|j| j + 1).collect();
+            d.sort_unstable();
             d.dedup();
-            empty(&mut w, "Unknown", &[("index", index.to_string()), ("dependencies", join(d))])?;
+            empty(&mut w, "Unknown", &[("index", (i + 1).to_string()), ("dependencies", join(d))])?;
         }
         close(&mut w, "InitialUnknowns")?;
     }

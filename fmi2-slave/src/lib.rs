@@ -7,6 +7,7 @@
 //! - [`instance`]: the call-sequence state machine, value-reference, range and time checks;
 //! - [`logging`]: the master's logger, per category;
 //! - [`description`]: modelDescription.xml and the GUID, generated from the table;
+//! - [`structure`]: its ModelStructure dependencies, measured on the model by perturbing inputs;
 //! - [`package`]: the .fmu archive with its documentation page.
 
 pub mod description;
@@ -16,10 +17,11 @@ pub mod instance;
 pub mod logging;
 pub mod model;
 pub mod package;
+pub mod structure;
 pub mod units;
 pub mod variable;
 
 /// The official FMI 2.0 C types, for the export macro and for tests that drive a built FMU.
 pub use fmi_sys::fmi2;
 pub use model::{Model, StepError};
-pub use variable::{Access, Causality, Dependencies, Initial, ScalarType, Variability, Variable};
+pub use variable::{Access, Causality, Initial, ScalarType, Variability, Variable};

@@ -3,7 +3,8 @@
 
 use crate::description::{model_description, real_text};
 use crate::model::Model;
-use crate::variable::{Causality, Dependencies};
+use crate::structure::derive;
+use crate::variable::Causality;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -19,18 +20,20 @@ pub fn platform() -> &'static str {
 }
 
 /// documentation/index.html: the model's equations (Markdown) and the generated variable table.
-pub fn documentation<M: Model>() -> String {
+pub fn documentation<M: Model>() -> Result<String, String> {
     let mut html = String::new();
     let parser = pulldown_cmark::Parser::new_ext(M::DOCUMENTATION, pulldown_cmark::Options::all());
     pulldown_cmark::html::push_html(&mut html, parser);
     let start = M::default();
+    let variables = M::variables();
+    let structure = derive(&variables)?;
     let mut rows = String::new();
-    for (vr, v) in M::variables().iter().enumerate() {
+    for (vr, v) in variables.iter().enumerate() {
         let start_text = if v.has_start() { real_text(v.value_f64(&start)) } else { String::new() };
         let range = if v.min.is_some() || v.max.is_some() { v.range_text() } else { String::new() };
-        let deps = match (&v.causality, &v.dependencies) {
-            (Causality::Output, Dependencies::None) => "none".to_string(),
-            (Causality::Output, Dependencies::On(names)) => names.join(", "),
+        let deps = match (v.causality, structure.direct[vr].as_slice()) {
+            (Causality::Output, []) => "none".to_string(),
+            (Causality::Output, inputs) => inputs.iter().map(|&j| variables[j].name).collect::<Vec<_>>().join(", "),
             _ => String::new(),
         };
         rows.push_str(&format!(
@@ -43,14 +46,14 @@ pub fn documentation<M: Model>() -> String {
             escape(v.description)
         ));
     }
-    format!(
+    Ok(format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{name}</title>\
 <style>body{{font-family:sans-serif;max-width:60em;margin:2em auto}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 6px;font-size:90%}}</style></head><body>\n\
 <h1>{name}</h1>\n<p>{desc}</p>\n{html}\n<h2>Variables</h2>\n\
 <table><tr><th>name</th><th>vr</th><th>type</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>range</th><th>direct dependencies</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n",
         name = M::NAME,
         desc = escape(M::DESCRIPTION),
-    )
+    ))
 }
 
 fn escape(text: &str) -> String {
@@ -69,7 +72,7 @@ pub fn write_fmu<M: Model>(library: &Path, out_dir: &Path) -> Result<PathBuf, St
     let entries: [(String, Vec<u8>); 3] = [
         ("modelDescription.xml".into(), xml.into_bytes()),
         (format!("binaries/{}/{}.so", platform(), M::NAME), binary),
-        ("documentation/index.html".into(), documentation::<M>().into_bytes()),
+        ("documentation/index.html".into(), documentation::<M>()?.into_bytes()),
     ];
     for (name, data) in entries {
         zip.start_file(name.as_str(), options).map_err(|e| format!("{}: {e}", path.display()))?;

@@ -1,7 +1,7 @@
 //! The variable table: the one place a model declares its interface.
 //!
-//! Each entry carries the FMI metadata (name, causality, variability, unit, range, dependencies)
-//! *and* the accessor functions the adapter uses for get/set dispatch. modelDescription.xml, the
+//! Each entry carries the FMI metadata (name, causality, variability, unit, range) *and* the
+//! accessor functions the adapter uses for get/set dispatch. modelDescription.xml, the
 //! documentation page, the GUID, range checks and get/set are all derived from this table, so the
 //! interface is written exactly once. Value references are the entry's index in the table, per type.
 //! Start values are read through the getter from `M::default()`: the model's default state *is*
@@ -56,15 +56,6 @@ impl ScalarType {
     }
 }
 
-/// Which inputs an output depends on directly (at the same communication point).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Dependencies {
-    /// No direct dependence on any input: `dependencies=""`.
-    None,
-    /// Depends directly on the named inputs.
-    On(Vec<&'static str>),
-}
-
 pub struct Variable<M> {
     pub name: &'static str,
     pub description: &'static str,
@@ -76,8 +67,6 @@ pub struct Variable<M> {
     pub min: Option<f64>,
     pub max: Option<f64>,
     pub access: Access<M>,
-    /// Only meaningful for outputs.
-    pub dependencies: Dependencies,
 }
 
 impl<M> Variable<M> {
@@ -92,7 +81,6 @@ impl<M> Variable<M> {
             min: None,
             max: None,
             access,
-            dependencies: Dependencies::None,
         }
     }
 
@@ -116,7 +104,7 @@ impl<M> Variable<M> {
         Self::new(name, description, Causality::Input, Variability::Continuous, Access::Real { get, set: Some(set) })
     }
 
-    /// A continuous real output with no direct dependence on inputs (add `.depends_on(..)` if it has one).
+    /// A continuous real output (its dependencies on inputs are measured: [`crate::structure`]).
     pub fn output(name: &'static str, description: &'static str, get: fn(&M) -> f64) -> Self {
         Self::new(name, description, Causality::Output, Variability::Continuous, Access::Real { get, set: None })
     }
@@ -159,12 +147,6 @@ impl<M> Variable<M> {
 
     pub fn range(self, min: f64, max: f64) -> Self {
         self.min(min).max(max)
-    }
-
-    /// The output depends directly on these inputs (names as in the table).
-    pub fn depends_on(mut self, inputs: &[&'static str]) -> Self {
-        self.dependencies = Dependencies::On(inputs.to_vec());
-        self
     }
 
     pub fn scalar_type(&self) -> ScalarType {

@@ -1,6 +1,6 @@
 //! The Model implementation: variable table, stand-alone and coupled runs, inputs, state handling.
 
-use fmi2_slave::{Access, Causality, Dependencies, Model, StepError};
+use fmi2_slave::{Access, Causality, Model, StepError};
 use fmu_compaction::sim::SimOptions;
 use fmu_compaction::*;
 
@@ -34,8 +34,9 @@ fn variable_table_is_consistent() {
         assert!(names.contains(&required), "{required} missing");
     }
     // No output depends directly on an input: the coupled loop with the ride FMU has no algebraic loop.
-    for v in vars.iter().filter(|v| v.causality == Causality::Output) {
-        assert_eq!(v.dependencies, Dependencies::None, "{}", v.name);
+    let structure = fmi2_slave::structure::derive(&vars).unwrap();
+    for (i, v) in vars.iter().enumerate().filter(|(_, v)| v.causality == Causality::Output) {
+        assert_eq!(structure.direct[i], [] as [usize; 0], "{}", v.name);
     }
     // Start values lie in their declared ranges.
     let d = M::default();

@@ -452,14 +452,10 @@ impl Model for RideFmu {
             let rot = prefix.ends_with("phi");
             let units = if rot { ["rad", "rad/s", "rad/s2"] } else { ["m", "m/s", "m/s2"] };
             for k in 0..3 {
-                let mut var = V::output(names[k], descs[k], outs[3 * pi + k]).unit(units[k]);
-                if k == 2 {
-                    var = var.depends_on(&INPUTS);
-                }
-                v.push(var);
+                v.push(V::output(names[k], descs[k], outs[3 * pi + k]).unit(units[k]));
             }
         }
-        v.push(V::output("drum_mount.force", "Vertical force the drum mounts exert on the drum, positive up (dynamic part): k_d^z (z_b - l_d phi_b - z_0f) + c_d^z (rates), Eq 2.16", outs[OUT_DRUM_FORCE]).unit("N").depends_on(&["drum.z", "drum.v"]));
+        v.push(V::output("drum_mount.force", "Vertical force the drum mounts exert on the drum, positive up (dynamic part): k_d^z (z_b - l_d phi_b - z_0f) + c_d^z (rates), Eq 2.16", outs[OUT_DRUM_FORCE]).unit("N"));
         v.push(V::calculated_parameter("static.drum_mount_load", "Static load the drum mounts carry (weight of the chassis share on the drum), N", |m| m.d.drum_static).unit("N"));
         v.push(V::calculated_parameter("static.rear_tire_load", "Static load on the rear tires, N", |m| m.d.tire_static).unit("N"));
         v

@@ -68,7 +68,6 @@ impl Model for SeatFmu {
     const DEFAULT_STEP: f64 = 1e-3;
 
     fn variables() -> Vec<Variable<Self>> {
-        let floor = &["floor.z", "floor.v"];
         type V = Variable<SeatFmu>;
         vec![
             V::integer_parameter("configuration", "0 = cushion only (m_s moves with the floor), 1 = suspension by k_s, c_s, 2 = suspension by f_ns, zeta_s (Eqs 5.4-5.5)", |m| m.params.configuration, |m, v| m.params.configuration = v).range(0.0, 2.0),
@@ -89,13 +88,13 @@ impl Model for SeatFmu {
                 m.base_z = v;
             }).unit("m"),
             V::input("floor.v", "Vertical velocity of the seat base", |m| m.floor_v, |m, v| m.floor_v = v).unit("m/s"),
-            V::output("seat.force", "Vertical force the seat applies to the floor, positive up (dynamic part about static equilibrium)", |m| m.force()).unit("N").depends_on(floor),
-            V::output("operator.a", "Vertical acceleration of the seated operator z_h (the operator/seat interface)", |m| m.operator_acceleration()).unit("m/s2").depends_on(floor),
+            V::output("seat.force", "Vertical force the seat applies to the floor, positive up (dynamic part about static equilibrium)", |m| m.force()).unit("N"),
+            V::output("operator.a", "Vertical acceleration of the seated operator z_h (the operator/seat interface)", |m| m.operator_acceleration()).unit("m/s2"),
             V::output("operator.z", "Vertical displacement of the seated operator z_h", |m| m.seat.y[2]).unit("m"),
-            V::output("seat.a", "Vertical acceleration of the seat pan (suspension mass m_s); cushion only: the floor's, estimated from successive floor.v inputs", |m| m.seat_acceleration()).unit("m/s2").depends_on(floor),
+            V::output("seat.a", "Vertical acceleration of the seat pan (suspension mass m_s); cushion only: the floor's, estimated from successive floor.v inputs", |m| m.seat_acceleration()).unit("m/s2"),
             V::output("seat.z", "Vertical displacement of the seat pan z_s", |m| m.seat.y[0]).unit("m"),
-            V::output("suspension.travel", "Suspension deflection z_s - z_floor", |m| m.travel()).unit("m").depends_on(&["floor.z"]),
-            V::boolean_output("endstop.contact", "True while the suspension is beyond its half travel", |m| m.travel().abs() > m.seat.p.delta_s).depends_on(&["floor.z"]),
+            V::output("suspension.travel", "Suspension deflection z_s - z_floor", |m| m.travel()).unit("m"),
+            V::boolean_output("endstop.contact", "True while the suspension is beyond its half travel", |m| m.travel().abs() > m.seat.p.delta_s),
             V::calculated_parameter("suspension.f_n", "Resolved nominal suspension frequency, Eq 5.4 (0 for cushion only)", |m| {
                 let f = m.seat.p.nominal_frequency();
                 if f.is_finite() { f } else { 0.0 }
