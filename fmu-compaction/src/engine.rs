@@ -24,7 +24,7 @@
 //! With this rule F, p, s, y, v are continuous at every switch and each switch variable crosses zero with
 //! a nonzero rate, so there is no chattering.
 
-use crate::params::{Params, PhaseRule};
+use crate::params::{Params, PhaseRule, UnloadingLaw};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -350,8 +350,13 @@ impl Engine {
     }
 
     /// Soil deflection with the plastic set of earlier impacts removed (see [`Cycle::max_depth`]), m.
+    /// With the anchored law (Eq 2.39) nothing accumulates: the deflection is the depth itself.
     pub fn deflection_of(&self, x: &Vecn) -> f64 {
-        self.params.delta_stat() - x[YD] - (self.p_load_start - self.p_stat())
+        let set = match self.params.unloading {
+            UnloadingLaw::Continuous => self.p_load_start - self.p_stat(),
+            UnloadingLaw::Anchored => 0.0,
+        };
+        self.params.delta_stat() - x[YD] - set
     }
 
     pub fn deflection(&self) -> f64 {
@@ -475,6 +480,9 @@ impl Engine {
                     ));
                 }
                 self.switch(to);
+                // A switch may move F (the anchored law jumps at loading-to-unloading): record the new value.
+                let x = self.x;
+                self.record_point(&x);
             } else if at_boundary {
                 self.phi = 2.0 * PI;
             }
@@ -502,11 +510,17 @@ impl Engine {
             // End of an unloading: the section 5.3 residual-depth measure.
             self.current.residual = Some(self.deflection_of(&self.x) - self.x[F] / so.k_se);
         }
+        let anchored = self.params.unloading == UnloadingLaw::Anchored;
         match to {
             Phase::Unloading => {
                 if from == Phase::Hop {
                     self.x[P] = self.params.delta_stat() - self.x[YD] - self.x[S];
                     self.current.landings += 1;
+                }
+                if anchored && from == Phase::Loading {
+                    // Eq 2.39: the elastic spring from the static equilibrium, p back at its static share.
+                    self.x[P] = self.p_stat();
+                    self.x[S] = self.depth() - self.x[P];
                 }
                 // F = k_se s + c_se s' with s' = -v_d (continuous: at p' = 0 this equals the loading force)
                 self.x[F] = so.k_se * self.x[S] - so.c_se * self.x[VD];
@@ -521,6 +535,12 @@ impl Engine {
                     self.x[F] = 0.0;
                     self.x[P] = self.params.delta_stat() - self.x[YD] - self.x[S];
                     self.current.landings += 1;
+                }
+                if anchored {
+                    // Eq 2.32 carries z_d, z_d', z_d'' (so F) on continuously; Eq 2.21 anchors the plastic
+                    // spring at the initial surface: F_sTot = k_sp p, the rest of the depth is elastic.
+                    self.x[P] = self.x[F] / so.k_sp;
+                    self.x[S] = self.depth() - self.x[P];
                 }
                 self.p_load_start = self.x[P];
             }

@@ -1,7 +1,7 @@
 //! The compaction model as an FMI 2.0 co-simulation model: its variable table and step.
 
 use crate::engine::{Engine, F, Mode, P, Phase, S, VD, YD};
-use crate::params::{Data, Params, PhaseRule, Soil};
+use crate::params::{Data, Params, PhaseRule, Soil, UnloadingLaw};
 use crate::regime::{Regime, classify};
 use fmi2_slave::{Model, StepError, Variable};
 use serde::{Deserialize, Serialize};
@@ -35,8 +35,10 @@ pub struct CompactionFmu {
     pub soil: Soil,
     pub machine: crate::params::Machine,
     pub numerics: crate::params::Numerics,
-    /// 0 plastic-flow phase rule (default), 1 the thesis's drum-velocity rule.
+    /// 0 plastic-flow phase rule, 1 the thesis's drum-velocity rule (default).
     pub phase_rule: i32,
+    /// 0 the thesis's Eq 2.39 anchored at static equilibrium, 1 continuous (see documentation).
+    pub unloading_law: i32,
     /// Report drum.z, drum.v relative to the ground line that follows the mean plastic sinkage.
     pub ground_following: bool,
     /// Inputs.
@@ -62,7 +64,8 @@ impl Default for CompactionFmu {
             // Off by default: coupled to Ride.fmu the moving ground line acts inside the
             // drum-mount feedback loop and destabilised the 7-DOF vehicle (measured, harness/tests/compaction_vehicle.rs).
             ground_following: false,
-            phase_rule: 0,
+            phase_rule: 1,
+            unloading_law: UNLOADING_DEFAULT,
             f_v_in: p.machine.f_v,
             mount_force_in: 0.0,
             engine,
@@ -86,7 +89,12 @@ impl CompactionFmu {
             1 => PhaseRule::DrumVelocity,
             r => return Err(format!("phase_rule = {r} is not allowed (0 = plastic flow, 1 = thesis drum-velocity rule)")),
         };
-        let p = Params { machine: self.machine, soil, numerics: self.numerics, rule };
+        let unloading = match self.unloading_law {
+            0 => UnloadingLaw::Anchored,
+            1 => UnloadingLaw::Continuous,
+            r => return Err(format!("unloading_law = {r} is not allowed (0 = Eq 2.39 anchored at static equilibrium, 1 = continuous)")),
+        };
+        let p = Params { machine: self.machine, soil, numerics: self.numerics, rule, unloading };
         p.validate().map_err(|e| e.to_string())?;
         Ok(p)
     }
@@ -122,6 +130,12 @@ impl CompactionFmu {
     }
 }
 
+/// The FMU's start value of `unloading_law`, the code of [`UnloadingLaw::default`].
+const UNLOADING_DEFAULT: i32 = match UnloadingLaw::DEFAULT {
+    UnloadingLaw::Anchored => 0,
+    UnloadingLaw::Continuous => 1,
+};
+
 const DOCUMENTATION: &str = include_str!("../DOCUMENTATION.md");
 
 impl Model for CompactionFmu {
@@ -146,7 +160,8 @@ impl Model for CompactionFmu {
             V::parameter("c_d", "Drum-mount damping c_d^z (stand-alone mode), Table 4-1", |m| m.machine.c_d, |m, v| m.machine.c_d = v).unit("N.s/m").range(0.0, 1e8),
             V::parameter("vibrator.eccentric_moment", "Eccentric moment m_v e (5.7 kg m, section 4.6)", |m| m.machine.eccentric_moment, |m, v| m.machine.eccentric_moment = v).unit("kg.m").range(0.0, 100.0),
             V::parameter("g", "Gravitational acceleration", |m| m.machine.g, |m, v| m.machine.g = v).unit("m/s2").range(9.0, 10.5),
-            V::integer_parameter("phase_rule", "0 = plastic-flow rule (loading while p' >= 0; default, see documentation), 1 = the thesis's literal rule (loading while the drum moves down), for comparison", |m| m.phase_rule, |m, v| m.phase_rule = v).range(0.0, 1.0),
+            V::integer_parameter("phase_rule", "0 = plastic-flow rule (loading while p' >= 0; only with unloading_law = 1), 1 = the thesis's rule (loading while the drum moves down; default)", |m| m.phase_rule, |m, v| m.phase_rule = v).range(0.0, 1.0),
+            V::integer_parameter("unloading_law", "0 = Eq 2.39 as printed: the unloading spring anchored at static equilibrium and the loading spring at the initial surface (closed loop, force jump at the loading-to-unloading switch); 1 = continuous: unloading starts where loading left the plastic deformation (no force jump, the stationary drum sinks). See documentation", |m| m.unloading_law, |m, v| m.unloading_law = v).range(0.0, 1.0),
             V::boolean_parameter("drum.ground_following", "true: drum.z, drum.v relative to a ground line following the drum's mean sinkage (a rolling drum leaves its plastic set behind; the oscillation is kept in full); false: relative to the initial static equilibrium", |m| m.ground_following, |m, v| m.ground_following = v),
             V::parameter("numerics.samples_per_cycle", "Event-detection samples per vibrator cycle (solver resolution, not physics)", |m| m.numerics.samples_per_cycle, |m, v| m.numerics.samples_per_cycle = v).range(8.0, 1e5),
             V::parameter("numerics.event_tolerance", "Event-time tolerance as a fraction of the vibrator period", |m| m.numerics.event_tolerance, |m, v| m.numerics.event_tolerance = v).range(1e-15, 1e-3),

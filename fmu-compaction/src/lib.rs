@@ -10,6 +10,6 @@ pub mod sweep;
 
 pub use engine::{Cycle, Engine, Mode, Phase};
 pub use fmu::CompactionFmu;
-pub use params::{Data, Machine, Numerics, ParamError, Params, PhaseRule, Soil, SoilTable, baseline};
+pub use params::{Data, Machine, Numerics, ParamError, Params, PhaseRule, Soil, SoilTable, UnloadingLaw, baseline};
 pub use regime::{Regime, classify};
 pub use sim::{Summary, simulate_standalone};

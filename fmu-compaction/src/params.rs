@@ -172,12 +172,32 @@ impl Numerics {
 /// Which condition separates loading from unloading (see DOCUMENTATION.md).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
 pub enum PhaseRule {
-    /// Loading while the plastic element flows (p' = F'/k_sp >= 0): p only grows, F is continuous. Default.
-    #[default]
+    /// Loading while the plastic element flows (p' = F'/k_sp >= 0): p only grows, F is continuous with the
+    /// continuous unloading law. Only with [`UnloadingLaw::Continuous`].
     PlasticFlow,
-    /// The thesis's literal conditions (section 2.3.1): loading while the drum moves down, unloading while
-    /// it moves up. p may decrease in loading and F jumps by c_se s' at the lowest point. For comparison.
+    /// The thesis's conditions (section 2.3.1): loading while the drum moves down, unloading while it moves
+    /// up. Default (with the thesis's anchored unloading law).
+    #[default]
     DrumVelocity,
+}
+
+/// Where the soil springs are anchored after a phase switch (see DOCUMENTATION.md, "Unloading law").
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+pub enum UnloadingLaw {
+    /// The plastic deformation reached in loading is kept: unloading F = k_se s + c_se s' with p locked
+    /// where loading left it; F is continuous at every switch and the stationary drum sinks cycle by cycle.
+    Continuous,
+    /// Eq 2.39 literally: the unloading spring k_se is anchored at the static equilibrium (p = m_1 g / k_sp)
+    /// and the loading spring k_sp at the initial surface (Eqs 2.21, 2.32: F_sTot = k_sp p); F jumps at the
+    /// loading-to-unloading switch, and the force-deflection loop closes every cycle (no sinking). What the
+    /// thesis computed (RESULTS.md); default.
+    #[default]
+    Anchored,
+}
+
+impl UnloadingLaw {
+    /// [`Default::default`] as a constant (the FMU's start value is derived from it).
+    pub const DEFAULT: UnloadingLaw = UnloadingLaw::Anchored;
 }
 
 /// Everything the model needs.
@@ -187,6 +207,7 @@ pub struct Params {
     pub soil: Soil,
     pub numerics: Numerics,
     pub rule: PhaseRule,
+    pub unloading: UnloadingLaw,
 }
 
 /// The data file, parsed.
@@ -232,7 +253,7 @@ impl Data {
 
     /// The thesis baseline (Table 4-6, 6-cylinder machine) on the soil of plasticity `eps`.
     pub fn params(&self, eps: f64) -> Result<Params, ParamError> {
-        let p = Params { machine: self.machine, soil: self.soils.soil(eps)?, numerics: self.numerics, rule: PhaseRule::default() };
+        let p = Params { machine: self.machine, soil: self.soils.soil(eps)?, numerics: self.numerics, rule: PhaseRule::default(), unloading: UnloadingLaw::default() };
         p.validate()?;
         Ok(p)
     }
@@ -265,6 +286,13 @@ impl Params {
         check("k_sp", s.k_sp, 1.0e4, 1.0e10, "N/m")?;
         check("k_se", s.k_se, 1.0e4, 1.0e10, "N/m")?;
         check("c_se", s.c_se, 1.0, 1.0e8, "N s/m")?;
+        if self.unloading == UnloadingLaw::Anchored && self.rule == PhaseRule::PlasticFlow {
+            // At the force peak the drum still moves down, so the re-anchored unloading force grows at
+            // once and the phases would switch back and forth without end.
+            return Err(ParamError::Inconsistent(
+                "unloading_law = 0 (Eq 2.39 anchored at static equilibrium) needs phase_rule = 1 (drum-velocity rule); the plastic-flow rule (phase_rule = 0) goes with unloading_law = 1".into(),
+            ));
+        }
         let n = &self.numerics;
         check("samples_per_cycle", n.samples_per_cycle, 8.0, 1.0e5, "")?;
         check("event_tolerance", n.event_tolerance, 1.0e-15, 1.0e-3, "")?;

@@ -1,6 +1,6 @@
 //! Regime boundaries over the plasticity parameter eps (sections 5.3.1-5.3.3).
 
-use crate::params::{ParamError, Params};
+use crate::params::{ParamError, Params, PhaseRule, UnloadingLaw};
 use crate::regime::Regime;
 use crate::sim::{SimOptions, Summary, simulate_standalone};
 
@@ -15,11 +15,14 @@ pub struct Variant {
     pub moment_scale: f64,
     /// Vibrator frequency, Hz.
     pub f_v: f64,
+    /// Unloading law and phase rule (default: the model's defaults).
+    pub unloading: UnloadingLaw,
+    pub rule: PhaseRule,
 }
 
 impl Default for Variant {
     fn default() -> Self {
-        Variant { m_1: None, m_d: None, moment_scale: 1.0, f_v: 33.0 }
+        Variant { m_1: None, m_d: None, moment_scale: 1.0, f_v: 33.0, unloading: UnloadingLaw::default(), rule: PhaseRule::default() }
     }
 }
 
@@ -32,6 +35,8 @@ impl Variant {
             p.machine.m_d = m;
         }
         p.machine.eccentric_moment *= self.moment_scale;
+        p.unloading = self.unloading;
+        p.rule = self.rule;
         p.validate()?;
         Ok(p)
     }

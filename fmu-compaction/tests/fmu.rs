@@ -58,13 +58,13 @@ fn run_fmu(m: &mut M, h: f64, t_end: f64) {
 #[test]
 fn stand_alone_fmu_reproduces_the_library_simulation() {
     let mut m = M::default();
-    set_real(&mut m, "eps", 0.87);
+    set_real(&mut m, "eps", 0.72);
     run_fmu(&mut m, 1e-3, 2.1);
-    let s = simulate_standalone(&baseline(0.87).unwrap(), 33.0, SimOptions { duration: 2.1, ..Default::default() }).unwrap();
+    let s = simulate_standalone(&baseline(0.72).unwrap(), 33.0, SimOptions { duration: 2.1, ..Default::default() }).unwrap();
     let e = m.engine();
     let peak = e.cycles[e.cycles.len() - 16..].iter().map(|c| c.peak_force).fold(0.0, f64::max);
     assert!((peak - s.peak_force).abs() < 1e-6 * s.peak_force, "{peak} vs {}", s.peak_force);
-    assert_eq!(real(&m, "regime") as i32, Regime::DoubleJump as i32);
+    assert_eq!(real(&m, "regime") as i32, Regime::PartialUplift as i32);
     // Outputs are consistent with the state.
     assert!((real(&m, "drum.z_surface0") + e.depth()).abs() < 1e-15);
     let contact = real(&m, "contact") != 0.0;
@@ -97,9 +97,14 @@ fn coupled_with_zero_mount_force_equals_stand_alone_with_free_mounts() {
 fn coupled_with_an_external_frame_matches_stand_alone() {
     // The frame (m_1 - m_d on k_d, c_d) integrated outside the FMU, as a ride FMU would, exchanging
     // mount force and drum motion every 0.1 ms (Jacobi).
-    let p = baseline(0.72).unwrap();
+    // The continuous unloading law, on which the frame changes the peak force most.
+    let mut p = baseline(0.72).unwrap();
+    p.unloading = UnloadingLaw::Continuous;
+    p.rule = PhaseRule::PlasticFlow;
     let (k, c, mf) = (p.machine.k_d, p.machine.c_d, p.machine.m_1 - p.machine.m_d);
     let mut m = M::default();
+    set_real(&mut m, "unloading_law", 1.0);
+    set_real(&mut m, "phase_rule", 0.0);
     set_real(&mut m, "mode", 1.0);
     set_real(&mut m, "drum.ground_following", 0.0);
     m.initialize(0.0).unwrap();
@@ -198,10 +203,12 @@ fn state_round_trips_through_serialization() {
 
 #[test]
 fn ground_following_keeps_drum_z_centred_while_the_soil_sinks() {
-    // Soft soil: the stationary drum sinks 5.2 mm per cycle (0.35 m in 2 s). With ground following the
+    // The continuous unloading law on soft soil: the stationary drum sinks 5.2 mm per cycle (0.35 m in 2 s). With ground following the
     // reported drum.z stays centred on 0 within 15% of its oscillation range over the last 16 cycles.
     let mut a = M::default();
     set_real(&mut a, "eps", 0.34);
+    set_real(&mut a, "unloading_law", 1.0);
+    set_real(&mut a, "phase_rule", 0.0);
     let mut b = a.clone();
     set_real(&mut a, "drum.ground_following", 1.0);
     set_real(&mut b, "drum.ground_following", 0.0);

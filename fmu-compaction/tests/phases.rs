@@ -1,14 +1,23 @@
-//! The phase rule: plastic deformation only grows, unloading is elastic only, the force is continuous at
+//! The continuous unloading law's phase rule: plastic deformation only grows, unloading is elastic only, the force is continuous at
 //! every switch, the loading ends at the force peak; and a closed-form check in the elastic limit.
 
 use fmu_compaction::engine::{Engine, Mode, P, Phase};
 use fmu_compaction::sim::SimOptions;
 use fmu_compaction::*;
 
+/// These tests are about the continuous unloading law and its plastic-flow rule (the default is the
+/// thesis's anchored law, tests/laws.rs).
+fn continuous(eps: f64) -> Result<Params, ParamError> {
+    let mut p = baseline(eps)?;
+    p.unloading = UnloadingLaw::Continuous;
+    p.rule = PhaseRule::PlasticFlow;
+    Ok(p)
+}
+
 #[test]
 fn plastic_deformation_never_decreases_and_is_locked_outside_loading() {
     for eps in [0.34, 0.72, 0.87] {
-        let mut e = Engine::new(baseline(eps).unwrap(), Mode::StandAlone, 33.0, 0.0).unwrap();
+        let mut e = Engine::new(continuous(eps).unwrap(), Mode::StandAlone, 33.0, 0.0).unwrap();
         let h = 1e-4;
         let mut prev_p = e.x[P];
         for _ in 0..10000 {
@@ -28,7 +37,7 @@ fn plastic_deformation_never_decreases_and_is_locked_outside_loading() {
 #[test]
 fn switches_are_continuous_and_loading_ends_at_the_force_peak() {
     for eps in [0.34, 0.72, 0.87] {
-        let mut e = Engine::new(baseline(eps).unwrap(), Mode::StandAlone, 33.0, 0.0).unwrap();
+        let mut e = Engine::new(continuous(eps).unwrap(), Mode::StandAlone, 33.0, 0.0).unwrap();
         e.log = Some(Vec::new());
         for _ in 0..2000 {
             e.advance(1e-3).unwrap();
@@ -59,7 +68,7 @@ fn elastic_limit_matches_the_closed_form_frequency_response() {
     // k_sp -> large: the soil is the Kelvin-Voigt element k_se, c_se in series with a 1e10 N/m plastic
     // spring (0.13% extra compliance); with 1 kg m the drum never lifts off and the motion is the linear
     // 2-DOF (drum + frame on the mounts) response: F_sTot = m_1 g + |k_se + i w c_se| |Y_d| sin(...).
-    let mut p = baseline(0.34).unwrap();
+    let mut p = continuous(0.34).unwrap();
     p.soil.k_sp = 1e10;
     p.machine.eccentric_moment = 1.0;
     let s = simulate_standalone(&p, 33.0, SimOptions::default()).unwrap();
@@ -94,14 +103,14 @@ fn thesis_velocity_rule_gives_close_peaks_but_recovers_plastic_deformation() {
     // and keeps the regimes at the soft and dense soils, but lets p decrease between the force peak and
     // the lowest point, which is why it is not the default.
     for eps in [0.34, 0.87] {
-        let a = simulate_standalone(&baseline(eps).unwrap(), 33.0, SimOptions::default()).unwrap();
-        let mut p = baseline(eps).unwrap();
+        let a = simulate_standalone(&continuous(eps).unwrap(), 33.0, SimOptions::default()).unwrap();
+        let mut p = continuous(eps).unwrap();
         p.rule = PhaseRule::DrumVelocity;
         let b = simulate_standalone(&p, 33.0, SimOptions::default()).unwrap();
         assert_eq!(a.regime, b.regime, "eps {eps}");
         assert!((a.peak_force - b.peak_force).abs() < 0.02 * a.peak_force, "eps {eps}: {} vs {}", a.peak_force, b.peak_force);
     }
-    let mut p = baseline(0.34).unwrap();
+    let mut p = continuous(0.34).unwrap();
     p.rule = PhaseRule::DrumVelocity;
     let mut e = Engine::new(p, Mode::StandAlone, 33.0, 0.0).unwrap();
     let mut prev = e.x[P];

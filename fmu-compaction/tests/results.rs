@@ -60,15 +60,15 @@ fn generate() -> (String, Vec<(&'static str, Vec<StudyPoint>)>) {
     let dj = onset(&Variant::default(), Regime::DoubleJump, 0.80, 0.90, 6, 0.002, o).unwrap().unwrap();
     writeln!(t, "| double-jump onset eps, baseline | about 0.835 | {dj:.3} | {} |", pct(dj, 0.835)).unwrap();
 
-    writeln!(t, "\n### Phase rule: plastic-flow (default) vs the thesis's drum-velocity rule (`phase_rule = 1`)\n").unwrap();
-    writeln!(t, "| eps | regime | peak F_sTot, kN | max deflection, mm | plastic increment per cycle, mm | section 5.3 plastic, mm |").unwrap();
-    writeln!(t, "|---|---|---|---|---|---|").unwrap();
+    writeln!(t, "\n### Unloading law: Eq 2.39 anchored at static equilibrium (default, `unloading_law = 0`) / continuous (`unloading_law = 1`, `phase_rule = 0`)\n").unwrap();
+    writeln!(t, "| eps | regime | peak F_sTot, kN | max deflection, mm | plastic increment per cycle, mm | section 5.3 plastic, mm | double-jump onset |").unwrap();
+    writeln!(t, "|---|---|---|---|---|---|---|").unwrap();
+    let cont = Variant { unloading: UnloadingLaw::Continuous, rule: PhaseRule::PlasticFlow, ..Variant::default() };
+    let dj_c = onset(&cont, Regime::DoubleJump, 0.80, 0.90, 6, 0.002, o).unwrap().unwrap();
     for eps in [0.34, 0.72, 0.87] {
         let a = s(eps);
-        let mut p = baseline(eps).unwrap();
-        p.rule = PhaseRule::DrumVelocity;
-        let b = simulate_standalone(&p, 33.0, o).unwrap();
-        writeln!(t, "| {eps} | {} / {} | {:.1} / {:.1} | {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {:.2} |", regime_name(a.regime), regime_name(b.regime), a.peak_force / 1e3, b.peak_force / 1e3, a.max_depth * 1e3, b.max_depth * 1e3, a.plastic_per_cycle * 1e3, b.plastic_per_cycle * 1e3, a.residual_max * 1e3, b.residual_max * 1e3).unwrap();
+        let b = simulate_standalone(&cont.apply(baseline(eps).unwrap()).unwrap(), 33.0, o).unwrap();
+        writeln!(t, "| {eps} | {} / {} | {:.1} / {:.1} | {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {:.2} | {dj:.3} / {dj_c:.3} |", regime_name(a.regime), regime_name(b.regime), a.peak_force / 1e3, b.peak_force / 1e3, a.max_depth * 1e3, b.max_depth * 1e3, a.plastic_per_cycle * 1e3, b.plastic_per_cycle * 1e3, a.residual_max * 1e3, b.residual_max * 1e3).unwrap();
     }
 
     let mut studies = Vec::new();
@@ -121,12 +121,19 @@ fn results_table_is_current_and_section_5_3_trends_hold() {
     let (a, c) = (get(0, 0), get(0, 2));
     assert!(c.boundaries.uplift.unwrap() > a.boundaries.uplift.unwrap() + 0.02);
     assert!(probe(c, 0.4).3 > probe(a, 0.4).3);
-    // 5.3.2 unsprung mass: a lighter drum enters double jump at lower eps, a heavier one deforms less in
-    // continuous contact.
+    // 5.3.2 unsprung mass: a lighter drum enters double jump at lower eps. The thesis's "a higher unsprung
+    // mass yields significantly smaller plastic deformation in the continuous contact region" does not
+    // follow from Eq 2.39: in continuous contact the unloading ends at the drum's highest point (v_d = 0),
+    // where F_sTot = k_se (depth - m_1 g / k_sp), so the section 5.3 measure is m_1 g / k_sp exactly,
+    // growing with m_1 (the continuous law gives the thesis's trend; RESULTS.md).
     let (lo, base, hi) = (get(1, 0), get(1, 1), get(1, 2));
     assert!(lo.boundaries.double_jump.unwrap() < base.boundaries.double_jump.unwrap());
     assert!(hi.boundaries.double_jump.unwrap() > base.boundaries.double_jump.unwrap());
-    assert!(probe(hi, 0.4).2 < probe(base, 0.4).2);
+    for sp in [lo, base, hi] {
+        let p = sp.variant.apply(baseline(0.4).unwrap()).unwrap();
+        let closed = p.machine.m_1 * p.machine.g / p.soil.k_sp;
+        assert!((probe(sp, 0.4).3 - closed).abs() < 1e-9, "{}: {} vs {closed}", sp.label, probe(sp, 0.4).3);
+    }
     // 5.3.2 eccentric moment: 50% keeps continuous contact at the intermediate soils; the larger moments
     // lift off but do not double-jump there; plastic deformation grows with the moment.
     let m50 = get(2, 0);
@@ -134,7 +141,7 @@ fn results_table_is_current_and_section_5_3_trends_hold() {
     for k in 1..4 {
         let m = get(2, k);
         assert!([0.6, 0.7, 0.8].iter().all(|&e| (probe(m, e).1 as i32) < Regime::DoubleJump as i32), "{}", m.label);
-        assert!(probe(m, 0.7).2 > probe(get(2, k - 1), 0.7).2, "{}", m.label);
+        assert!(probe(m, 0.7).3 > probe(get(2, k - 1), 0.7).3, "{}", m.label);
     }
     assert_eq!(probe(get(2, 3), 0.7).1, Regime::PartialUplift);
     // 5.3.3 frequency: 27 Hz double-jumps at a lower eps than 33 Hz, 35 Hz at a higher one.

@@ -25,7 +25,7 @@ fn regimes_follow_eps_in_order_on_a_coarse_grid() {
 #[test]
 fn double_jump_onset_near_0835_irrespective_of_drum_load() {
     // Thesis: eps ~ 0.835 for configurations A, B, C (Table 5-7: m_1 = 6120, 6160, 7680 kg, m_d = 3280 kg).
-    // Ours: 0.852 / 0.852 / 0.868 (baseline 0.854). Bound: |onset - 0.835| < 0.04 (the eps grid of
+    // Ours: 0.834 / 0.834 / 0.845 (baseline 0.837; tests/laws.rs holds it to 0.01). Bound: |onset - 0.835| < 0.04 (the eps grid of
     // Figure 5-2 is read to about 0.01 and our soil relation between the Table 4-6 soils is an
     // interpolation), and a spread over the drum loads < 0.02 (0.3 of the 0.75-0.95 double-jump band).
     let tol = 0.004;
