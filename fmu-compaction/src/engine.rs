@@ -24,7 +24,8 @@
 //! With this rule F, p, s, y, v are continuous at every switch and each switch variable crosses zero with
 //! a nonzero rate, so there is no chattering.
 
-use crate::params::{Params, PhaseRule, UnloadingLaw};
+use crate::params::{Params, PhaseRule, Soil, UnloadingLaw};
+use crate::strip::{Rolling, Strip};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -133,6 +134,16 @@ pub struct Engine {
     /// relative to it keep a coupled vehicle model from sinking with the stationary 1-D soil (fmu.rs).
     pub ground: f64,
     pub ground_rate: f64,
+    /// Depth of the initial static equilibrium below the initial soil surface: the datum of y_d, m.
+    pub datum: f64,
+    /// Rolling drum: the soil strip (None: the stationary soil column of the thesis), the travel speed held
+    /// over the step (m/s, signed), the contact-patch half-length a (m), the plastic set D of the soil
+    /// entering the patch (m, held over a cycle), and the patch soil that the next loading takes on.
+    pub strip: Option<Strip>,
+    pub speed: f64,
+    pub half_patch: f64,
+    pub entering: f64,
+    next_soil: Option<Soil>,
     cycle_start_t: f64,
     pub cycles: Vec<Cycle>,
     pub n_cycles: u64,
@@ -182,12 +193,46 @@ impl Engine {
             p_load_start: x[P],
             ground: 0.0,
             ground_rate: 0.0,
+            datum: params.delta_stat(),
+            strip: None,
+            speed: 0.0,
+            half_patch: 0.0,
+            entering: 0.0,
+            next_soil: None,
             cycle_start_t: t0,
             cycles: Vec::new(),
             n_cycles: 0,
             n_switches: 0,
             log: None,
         })
+    }
+
+    /// A rolling drum at `speed` on a strip whose untouched soil is `params.soil` (so it must lie on the
+    /// compaction path: `kappa0` is its strain there). The rolling drum uses the continuous unloading law:
+    /// the plastic set a cell receives stays in it.
+    pub fn rolling(mut self, geo: Rolling, kappa0: f64, speed: f64) -> Result<Engine, String> {
+        geo.validate().map_err(|e| e.to_string())?;
+        check_speed(speed)?;
+        self.params.unloading = UnloadingLaw::Continuous;
+        self.params.rule = PhaseRule::PlasticFlow;
+        let strip = Strip::new(geo, 0.0, kappa0);
+        self.speed = speed;
+        self.strip = Some(strip);
+        self.update_patch();
+        Ok(self)
+    }
+
+    /// Rolling: a = sqrt(2 R delta_stat) for the soil in effect, and D for the next cycle's travel.
+    fn update_patch(&mut self) {
+        if let Some(st) = &self.strip {
+            self.half_patch = (2.0 * st.geo.radius * self.params.delta_stat()).sqrt();
+            self.entering = st.entering(self.half_patch, self.speed / self.f_v);
+        }
+    }
+
+    /// Patch renewal rate r = |v| / (2 a), 1/s (0 for the stationary soil).
+    pub fn renewal(&self) -> f64 {
+        if self.strip.is_some() { self.speed.abs() / (2.0 * self.half_patch) } else { 0.0 }
     }
 
     fn omega(&self) -> f64 {
@@ -237,9 +282,12 @@ impl Engine {
         for j in 0..N {
             a[(VD, j)] = drum[j] / m.m_d;
         }
+        // Rolling: fresh soil of plastic set D renews the patch at the rate r, P' gains -r (P - D); the plastic
+        // element flows by p_flow' = P' + r (P - D) (0 for the stationary soil).
+        let (r, d) = (self.renewal(), self.entering);
         match phase {
             Phase::Loading => {
-                // s' = (F - k_se s)/c_se ; p' = -v_d - s' ; F' = k_sp p'   (Eqs 2.21-2.23 in rate form)
+                // s' = (F - k_se s)/c_se ; P' = -v_d - s' ; F' = k_sp p_flow'   (Eqs 2.21-2.23 in rate form)
                 a[(S, F)] = 1.0 / so.c_se;
                 a[(S, S)] = -so.k_se / so.c_se;
                 a[(P, VD)] = -1.0;
@@ -248,18 +296,26 @@ impl Engine {
                 for j in 0..N {
                     a[(F, j)] = so.k_sp * a[(P, j)];
                 }
+                a[(F, P)] += so.k_sp * r;
+                a[(F, ONE)] -= so.k_sp * r * d;
             }
             Phase::Unloading => {
-                // p locked; s' = -v_d ; F = k_se s + c_se s'  =>  F' = -k_se v_d - c_se v_d'
+                // plastic element locked: P' = -r (P - D); s' = -v_d - P'; F = k_se s + c_se s'
+                // => F' = k_se s' + c_se (-v_d' + r P')
+                a[(P, P)] = -r;
+                a[(P, ONE)] = r * d;
                 a[(S, VD)] = -1.0;
+                a[(S, P)] = r;
+                a[(S, ONE)] = -r * d;
                 for j in 0..N {
-                    a[(F, j)] = -so.c_se * a[(VD, j)];
+                    a[(F, j)] = so.k_se * a[(S, j)] - so.c_se * a[(VD, j)] + so.c_se * r * a[(P, j)];
                 }
-                a[(F, VD)] -= so.k_se;
             }
             Phase::Hop => {
                 // Free elastic recovery of the soil: c_se s' + k_se s = 0; F = 0.
                 a[(S, S)] = -so.k_se / so.c_se;
+                a[(P, P)] = -r;
+                a[(P, ONE)] = r * d;
             }
         }
         // Vibrator: (cos phi)' = -w sin phi, (sin phi)' = w cos phi.
@@ -284,8 +340,8 @@ impl Engine {
         let v_floor = 1e-9 * rate / self.params.soil.k_star();
         match (phase, self.params.rule) {
             (Phase::Loading, PhaseRule::PlasticFlow) => {
-                // p' >= 0
-                ev.push((EvKind::Switch(Phase::Unloading), a.row(P).transpose(), 1e-9 * rate / so.k_sp));
+                // p_flow' = F'/k_sp >= 0
+                ev.push((EvKind::Switch(Phase::Unloading), a.row(F).transpose() / so.k_sp, 1e-9 * rate / so.k_sp));
             }
             (Phase::Unloading, PhaseRule::PlasticFlow) => {
                 ev.push((EvKind::Switch(Phase::Hop), f, 1e-9 * wgt));
@@ -307,8 +363,8 @@ impl Engine {
                 g[YD] = 1.0;
                 g[P] = 1.0;
                 g[S] = 1.0;
-                g[ONE] = -self.params.delta_stat();
-                ev.push((EvKind::Switch(Phase::Loading), g, 1e-9 * self.params.delta_stat()));
+                g[ONE] = -self.datum;
+                ev.push((EvKind::Switch(Phase::Loading), g, 1e-9 * self.datum));
             }
         }
         let mut v = Vecn::zeros();
@@ -325,6 +381,13 @@ impl Engine {
         }
         self.f_v = f_v;
         self.mount_force = mount_force;
+        Ok(())
+    }
+
+    /// Rolling: the travel speed held over the next step, m/s (signed: forward positive).
+    pub fn set_speed(&mut self, speed: f64) -> Result<(), String> {
+        check_speed(speed)?;
+        self.speed = speed;
         Ok(())
     }
 
@@ -346,7 +409,7 @@ impl Engine {
 
     /// Drum depth below the initial soil surface, m.
     pub fn depth(&self) -> f64 {
-        self.params.delta_stat() - self.x[YD]
+        self.datum - self.x[YD]
     }
 
     /// Soil deflection with the plastic set of earlier impacts removed (see [`Cycle::max_depth`]), m.
@@ -356,7 +419,7 @@ impl Engine {
             UnloadingLaw::Continuous => self.p_load_start - self.p_stat(),
             UnloadingLaw::Anchored => 0.0,
         };
-        self.params.delta_stat() - x[YD] - set
+        self.datum - x[YD] - set
     }
 
     pub fn deflection(&self) -> f64 {
@@ -469,6 +532,9 @@ impl Engine {
             self.x = xt;
             self.t += tau;
             self.ground += self.ground_rate * tau;
+            if let Some(st) = self.strip.as_mut() {
+                st.x += self.speed * tau;
+            }
             self.phi += w * tau;
             self.record_point(&xt);
             if let Some(to) = next {
@@ -483,12 +549,18 @@ impl Engine {
                 // A switch may move F (the anchored law jumps at loading-to-unloading): record the new value.
                 let x = self.x;
                 self.record_point(&x);
+                if self.strip.is_some() {
+                    mats = [None, None, None]; // the patch soil may have changed
+                }
             } else if at_boundary {
                 self.phi = 2.0 * PI;
             }
             if self.phi >= 2.0 * PI * (1.0 - 1e-13) {
                 self.phi = (self.phi - 2.0 * PI).max(0.0);
                 self.close_cycle();
+                if self.strip.is_some() {
+                    mats = [None, None, None]; // new D for the next cycle
+                }
             }
         }
         Ok(())
@@ -514,7 +586,7 @@ impl Engine {
         match to {
             Phase::Unloading => {
                 if from == Phase::Hop {
-                    self.x[P] = self.params.delta_stat() - self.x[YD] - self.x[S];
+                    self.x[P] = self.datum - self.x[YD] - self.x[S];
                     self.current.landings += 1;
                 }
                 if anchored && from == Phase::Loading {
@@ -522,8 +594,15 @@ impl Engine {
                     self.x[P] = self.p_stat();
                     self.x[S] = self.depth() - self.x[P];
                 }
-                // F = k_se s + c_se s' with s' = -v_d (continuous: at p' = 0 this equals the loading force)
-                self.x[F] = so.k_se * self.x[S] - so.c_se * self.x[VD];
+                // F = k_se s + c_se s' with s' = -v_d + r (P - D) (continuous: at p_flow' = 0 this equals the
+                // loading force)
+                self.x[F] = so.k_se * self.x[S] - so.c_se * self.x[VD] + so.c_se * self.renewal() * (self.x[P] - self.entering);
+                if from == Phase::Loading
+                    && let Some(st) = self.strip.as_mut()
+                {
+                    // End of the plastic flow: the cells under the patch keep the drum's plastic surface.
+                    st.press(self.half_patch, self.x[P]);
+                }
             }
             Phase::Hop => {
                 self.x[F] = 0.0;
@@ -533,7 +612,7 @@ impl Engine {
                 if from == Phase::Hop {
                     // Landing: the soil surface is where the drum is (removes the located-root offset).
                     self.x[F] = 0.0;
-                    self.x[P] = self.params.delta_stat() - self.x[YD] - self.x[S];
+                    self.x[P] = self.datum - self.x[YD] - self.x[S];
                     self.current.landings += 1;
                 }
                 if anchored {
@@ -543,6 +622,11 @@ impl Engine {
                     self.x[S] = self.depth() - self.x[P];
                 }
                 self.p_load_start = self.x[P];
+                if let Some(soil) = self.next_soil.take() {
+                    // In loading F, s and P are independent states: the soil of the patch changes without a jump.
+                    self.params.soil = soil;
+                    self.update_patch();
+                }
             }
         }
         self.phase = to;
@@ -571,9 +655,22 @@ impl Engine {
         self.n_cycles += 1;
         self.p_cycle_start = self.x[P];
         self.current = Cycle::new();
+        if let Some(st) = self.strip.as_mut() {
+            st.keep_window();
+            let patch = st.patch(self.half_patch);
+            self.next_soil = Some(st.geo.path.soil(patch.kappa, self.params.soil.c_se));
+            self.entering = st.entering(self.half_patch, self.speed / self.f_v);
+        }
         let x = self.x;
         self.record_point(&x);
     }
+}
+
+fn check_speed(v: f64) -> Result<(), String> {
+    if !(v.is_finite() && v.abs() <= 5.0) {
+        return Err(format!("travel.speed = {v} m/s is outside the allowed range [-5, 5] m/s"));
+    }
+    Ok(())
 }
 
 fn check_fv(f_v: f64) -> Result<(), String> {

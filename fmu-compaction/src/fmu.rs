@@ -3,6 +3,7 @@
 use crate::engine::{Engine, F, Mode, P, Phase, S, VD, YD};
 use crate::params::{Data, Params, PhaseRule, Soil, UnloadingLaw};
 use crate::regime::{Regime, classify};
+use crate::strip::Rolling;
 use fmi2_slave::{Model, StepError, Variable};
 use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
@@ -41,9 +42,13 @@ pub struct CompactionFmu {
     pub unloading_law: i32,
     /// Report drum.z, drum.v relative to the ground line that follows the mean plastic sinkage.
     pub ground_following: bool,
+    /// 0 the stationary soil column of the thesis, 1 the rolling drum over a soil strip (default).
+    pub soil_model: i32,
+    pub rolling: Rolling,
     /// Inputs.
     pub f_v_in: f64,
     pub mount_force_in: f64,
+    pub speed_in: f64,
     engine: Engine,
     out: Outputs,
 }
@@ -66,11 +71,15 @@ impl Default for CompactionFmu {
             ground_following: false,
             phase_rule: 1,
             unloading_law: UNLOADING_DEFAULT,
+            soil_model: 1,
+            rolling: d.rolling,
             f_v_in: p.machine.f_v,
             mount_force_in: 0.0,
+            speed_in: d.speed,
             engine,
             out: Outputs::default(),
         };
+        m.engine = m.build_engine(0.0).expect("the default parameters are valid");
         m.freeze_outputs();
         m
     }
@@ -97,6 +106,28 @@ impl CompactionFmu {
         let p = Params { machine: self.machine, soil, numerics: self.numerics, rule, unloading };
         p.validate().map_err(|e| e.to_string())?;
         Ok(p)
+    }
+
+    /// The engine for the parameters: stationary, or rolling on a strip whose untouched soil is the
+    /// compaction path's soil of plasticity `eps`.
+    fn build_engine(&self, t0: f64) -> Result<Engine, String> {
+        let mut p = self.resolved()?;
+        match self.soil_model {
+            0 => Engine::new(p, self.mode_enum(), self.f_v_in, t0),
+            1 => {
+                if !self.soil_from_eps {
+                    return Err("soil.from_eps = false is only allowed with soil.model = 0: the rolling drum's soil follows the compaction path".into());
+                }
+                let kappa0 = self.rolling.path.kappa_of_eps(self.eps, p.soil.c_se).map_err(|e| e.to_string())?;
+                p.soil = self.rolling.path.soil(kappa0, p.soil.c_se);
+                Engine::new(p, self.mode_enum(), self.f_v_in, t0)?.rolling(self.rolling, kappa0, self.speed_in)
+            }
+            m => Err(format!("soil.model = {m} is not allowed (0 = stationary soil column, 1 = rolling drum over a soil strip)")),
+        }
+    }
+
+    fn strip_value(&self, f: impl Fn(&Engine, &crate::strip::Strip) -> f64) -> f64 {
+        self.engine.strip.as_ref().map_or(0.0, |s| f(&self.engine, s))
     }
 
     fn mode_enum(&self) -> Mode {
@@ -168,6 +199,15 @@ impl Model for CompactionFmu {
             V::calculated_parameter("soil.delta_stat", "Static soil deflection m_1 g / k_s* (Eq 2.25)", |m| m.engine.params.delta_stat()).unit("m"),
             V::calculated_parameter("soil.k_sp_used", "k_sp in effect", |m| m.engine.params.soil.k_sp).unit("N/m"),
             V::calculated_parameter("soil.k_se_used", "k_se in effect", |m| m.engine.params.soil.k_se).unit("N/m"),
+            V::integer_parameter("soil.model", "0 = the stationary soil column of the thesis (section 2.3); 1 = the rolling drum over a soil strip (default): cells along the path keep their plastic set and compaction state, the drum stands on the mean of its contact patch (see documentation)", |m| m.soil_model, |m, v| m.soil_model = v).range(0.0, 1.0),
+            V::parameter("drum.radius", "Rolling: drum radius R (static contact half-length sqrt(2 R delta_stat))", |m| m.rolling.radius, |m, v| m.rolling.radius = v).unit("m").range(0.1, 5.0),
+            V::parameter("drum.width", "Rolling: drum width B (line-load output only; the Table 4-6 stiffnesses are per drum)", |m| m.rolling.width, |m, v| m.rolling.width = v).unit("m").range(0.1, 10.0),
+            V::parameter("soil.layer", "Rolling: thickness of the compacted lift; plastic strain = plastic set / layer", |m| m.rolling.layer, |m, v| m.rolling.layer = v).unit("m").range(0.01, 10.0),
+            V::parameter("strip.cell", "Rolling: cell length along the path (resolution, not physics)", |m| m.rolling.cell, |m, v| m.rolling.cell = v).unit("m").range(1e-3, 0.5),
+            V::parameter("strip.window", "Rolling: cells are kept within this distance of the drum (memory bound); farther ones are forgotten", |m| m.rolling.window, |m, v| m.rolling.window = v).unit("m").range(1.0, 1e4),
+            V::parameter("compaction.kappa_medium", "Rolling: accumulated plastic strain at which the soil is Table 4-6's medium-dense soil (eps 0.72); the loose soil (0.34) is at 0", |m| m.rolling.path.points[1].0, |m, v| m.rolling.path.points[1].0 = v).range(1e-4, 10.0),
+            V::parameter("compaction.kappa_dense", "Rolling: accumulated plastic strain at which the soil is Table 4-6's dense soil (eps 0.87); stiffer soils are not reached", |m| m.rolling.path.points[2].0, |m, v| m.rolling.path.points[2].0 = v).range(1e-4, 10.0),
+            V::input("travel.speed", "Rolling: travel speed of the drum along the strip, signed (forward positive, reverse negative)", |m| m.speed_in, |m, v| m.speed_in = v).unit("m/s").range(-5.0, 5.0),
             V::input("vibrator.frequency", "Vibrator frequency f_v; the phase is integrated (phi' = 2 pi f_v), so a change gives no phase jump", |m| m.f_v_in, |m, v| m.f_v_in = v).unit("Hz").range(1.0, 200.0),
             V::input("mount.force", "Coupled mode: dynamic part of the vertical force the drum mounts exert on the drum (ride FMU drum_mount.force), positive up; the static frame weight (m_1 - m_d) g is added here. Ignored stand-alone", |m| m.mount_force_in, |m, v| m.mount_force_in = v).unit("N").range(-1e8, 1e8),
             V::output("drum.z", "Drum elevation relative to its static-equilibrium position (see drum.ground_following), positive up", |m| m.out.z).unit("m"),
@@ -183,6 +223,12 @@ impl Model for CompactionFmu {
             V::output("mount.force_total", "Total vertical force of the drum mounts on the drum, positive up (incl. -(m_1 - m_d) g)", |m| m.out.mount_force).unit("N"),
             V::output("vibrator.force", "Vertical vibrator force on the drum, positive up: -m_v e w^2 sin(phi) (Eq 2.24, thesis F(t) acts downward)", |m| m.out.vib_force).unit("N"),
             V::output("vibrator.phase", "Vibrator phase phi in [0, 2 pi)", |m| m.engine.phi).unit("rad"),
+            V::output("drum.x", "Rolling: drum position along the strip", |m| m.strip_value(|_, s| s.x)).unit("m"),
+            V::output("soil.rut_depth", "Rolling: plastic set of the soil just behind the contact patch (the rut the drum leaves), positive down", |m| m.strip_value(|e, s| s.rut_behind(e.half_patch, e.speed))).unit("m"),
+            V::output("soil.compaction", "Rolling: accumulated plastic strain (compaction state) of the soil under the contact patch", |m| m.strip_value(|e, s| s.patch(e.half_patch).kappa)),
+            V::output("soil.eps", "Plasticity parameter eps = k_sp/(k_sp+k_se) of the soil in effect under the drum", |m| m.engine.params.soil.eps()),
+            V::output("soil.contact_length", "Rolling: static contact-patch length 2 sqrt(2 R delta_stat) of the soil in effect", |m| 2.0 * m.engine.half_patch).unit("m"),
+            V::output("soil.line_load", "Rolling: soil force per drum width F_sTot / B (the roller makers' linear load)", |m| m.strip_value(|e, s| e.x[F] / s.geo.width)).unit("N/m"),
             V::integer_output("phase", "Drum-soil phase: 1 loading (plastic flow), 2 unloading (elastic recovery), 3 drum hop (no contact)", |m| m.engine.phase as i32),
             V::boolean_output("contact", "Drum in contact with the soil (phase 1 or 2)", |m| m.engine.phase != Phase::Hop),
             V::integer_output("regime", "From the last 8 vibrator cycles: 0 not yet known, 1 continuous contact, 2 partial uplift, 3 double jump (period 2 cycles), 4 chaotic", |m| m.regime() as i32),
@@ -190,8 +236,7 @@ impl Model for CompactionFmu {
     }
 
     fn initialize(&mut self, start_time: f64) -> Result<(), String> {
-        let p = self.resolved()?;
-        self.engine = Engine::new(p, self.mode_enum(), self.f_v_in, start_time)?;
+        self.engine = self.build_engine(start_time)?;
         self.engine.set_inputs(self.f_v_in, if self.mode == 1 { self.mount_force_in } else { 0.0 })?;
         self.freeze_outputs();
         Ok(())
@@ -200,6 +245,9 @@ impl Model for CompactionFmu {
     fn do_step(&mut self, _time: f64, step: f64) -> Result<(), StepError> {
         let mf = if self.mode == 1 { self.mount_force_in } else { 0.0 };
         self.engine.set_inputs(self.f_v_in, mf).map_err(StepError::Discard)?;
+        if self.engine.strip.is_some() {
+            self.engine.set_speed(self.speed_in).map_err(StepError::Discard)?;
+        }
         self.engine.advance(step).map_err(StepError::Error)?;
         self.freeze_outputs();
         Ok(())

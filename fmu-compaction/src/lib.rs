@@ -6,6 +6,7 @@ pub mod fmu;
 pub mod params;
 pub mod regime;
 pub mod sim;
+pub mod strip;
 pub mod sweep;
 
 pub use engine::{Cycle, Engine, Mode, Phase};

@@ -1,6 +1,7 @@
 //! Parameters: the data file with provenance, the soil relation k_sp(eps), k_se(eps), and validation.
 
 use serde::{Deserialize, Serialize};
+use crate::strip::{CompactionPath, Rolling};
 use thiserror::Error;
 
 /// The parameter file, compiled in so the FMU and the tests read the same numbers.
@@ -43,6 +44,19 @@ struct DataFile {
     machine: MachineData,
     soil: SoilData,
     numerics: NumericsData,
+    rolling: RollingData,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+struct RollingData {
+    radius: Quantity,
+    width: Quantity,
+    speed: Quantity,
+    layer: Quantity,
+    cell: Quantity,
+    window: Quantity,
+    kappa_medium: Quantity,
+    kappa_dense: Quantity,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -216,6 +230,9 @@ pub struct Data {
     pub machine: Machine,
     pub soils: SoilTable,
     pub numerics: Numerics,
+    /// The rolling drum's geometry and compaction path, and its travel speed (m/s).
+    pub rolling: Rolling,
+    pub speed: f64,
 }
 
 impl Data {
@@ -248,7 +265,15 @@ impl Data {
             samples_per_cycle: d.numerics.samples_per_cycle.value,
             event_tolerance: d.numerics.event_tolerance.value,
         };
-        Ok(Data { machine, soils, numerics })
+        let r = &d.rolling;
+        // The Table 4-6 soils in order of compaction are the path's three points.
+        let [loose, medium, dense] = &soils.points[..] else {
+            return Err(ParamError::Data("the compaction path needs exactly three soil.table soils".into()));
+        };
+        let path = CompactionPath { points: [(0.0, loose.k_sp, loose.k_se), (r.kappa_medium.value, medium.k_sp, medium.k_se), (r.kappa_dense.value, dense.k_sp, dense.k_se)] };
+        let rolling = Rolling { radius: r.radius.value, width: r.width.value, layer: r.layer.value, cell: r.cell.value, window: r.window.value, path };
+        rolling.validate()?;
+        Ok(Data { machine, soils, numerics, rolling, speed: r.speed.value })
     }
 
     /// The thesis baseline (Table 4-6, 6-cylinder machine) on the soil of plasticity `eps`.

@@ -58,6 +58,7 @@ fn run_fmu(m: &mut M, h: f64, t_end: f64) {
 #[test]
 fn stand_alone_fmu_reproduces_the_library_simulation() {
     let mut m = M::default();
+    set_real(&mut m, "soil.model", 0.0);
     set_real(&mut m, "eps", 0.72);
     run_fmu(&mut m, 1e-3, 2.1);
     let s = simulate_standalone(&baseline(0.72).unwrap(), 33.0, SimOptions { duration: 2.1, ..Default::default() }).unwrap();
@@ -103,6 +104,7 @@ fn coupled_with_an_external_frame_matches_stand_alone() {
     p.rule = PhaseRule::PlasticFlow;
     let (k, c, mf) = (p.machine.k_d, p.machine.c_d, p.machine.m_1 - p.machine.m_d);
     let mut m = M::default();
+    set_real(&mut m, "soil.model", 0.0);
     set_real(&mut m, "unloading_law", 1.0);
     set_real(&mut m, "phase_rule", 0.0);
     set_real(&mut m, "mode", 1.0);
@@ -207,6 +209,7 @@ fn ground_following_keeps_drum_z_centred_while_the_soil_sinks() {
     // reported drum.z stays centred on 0 within 15% of its oscillation range over the last 16 cycles.
     let mut a = M::default();
     set_real(&mut a, "eps", 0.34);
+    set_real(&mut a, "soil.model", 0.0);
     set_real(&mut a, "unloading_law", 1.0);
     set_real(&mut a, "phase_rule", 0.0);
     let mut b = a.clone();
