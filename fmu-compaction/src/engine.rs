@@ -141,6 +141,10 @@ pub struct Engine {
     /// entering the patch (m, held over a cycle), and the patch soil that the next loading takes on.
     pub strip: Option<Strip>,
     pub speed: f64,
+    /// Rolling: passes begun (a pass ends when the travel direction reverses).
+    pub pass: u32,
+    /// Sign of the last nonzero travel speed (0 before the first).
+    pub direction: f64,
     pub half_patch: f64,
     pub entering: f64,
     next_soil: Option<Soil>,
@@ -196,6 +200,8 @@ impl Engine {
             datum: params.delta_stat(),
             strip: None,
             speed: 0.0,
+            pass: 0,
+            direction: 0.0,
             half_patch: 0.0,
             entering: 0.0,
             next_soil: None,
@@ -216,7 +222,8 @@ impl Engine {
         self.params.unloading = UnloadingLaw::Continuous;
         self.params.rule = PhaseRule::PlasticFlow;
         let strip = Strip::new(geo, 0.0, kappa0);
-        self.speed = speed;
+        self.speed = 0.0;
+        self.set_speed(speed)?;
         self.strip = Some(strip);
         self.update_patch();
         Ok(self)
@@ -387,6 +394,10 @@ impl Engine {
     /// Rolling: the travel speed held over the next step, m/s (signed: forward positive).
     pub fn set_speed(&mut self, speed: f64) -> Result<(), String> {
         check_speed(speed)?;
+        if speed != 0.0 && speed.signum() != self.direction {
+            self.pass += 1;
+            self.direction = speed.signum();
+        }
         self.speed = speed;
         Ok(())
     }
@@ -601,7 +612,8 @@ impl Engine {
                     && let Some(st) = self.strip.as_mut()
                 {
                     // End of the plastic flow: the cells under the patch keep the drum's plastic surface.
-                    st.press(self.half_patch, self.x[P]);
+                    let regime = crate::regime::classify(&self.cycles, self.params.f_cent(self.f_v), 1.0 / self.f_v) as u8;
+                    st.press(self.half_patch, self.x[P], regime);
                 }
             }
             Phase::Hop => {

@@ -229,6 +229,7 @@ impl Model for CompactionFmu {
             V::output("soil.eps", "Plasticity parameter eps = k_sp/(k_sp+k_se) of the soil in effect under the drum", |m| m.engine.params.soil.eps()),
             V::output("soil.contact_length", "Rolling: static contact-patch length 2 sqrt(2 R delta_stat) of the soil in effect", |m| 2.0 * m.engine.half_patch).unit("m"),
             V::output("soil.line_load", "Rolling: soil force per drum width F_sTot / B (the roller makers' linear load)", |m| m.strip_value(|e, s| e.x[F] / s.geo.width)).unit("N/m"),
+            V::integer_output("pass", "Rolling: passes begun (1 on the first travel, +1 at every reversal of travel.speed)", |m| m.engine.pass as i32),
             V::integer_output("phase", "Drum-soil phase: 1 loading (plastic flow), 2 unloading (elastic recovery), 3 drum hop (no contact)", |m| m.engine.phase as i32),
             V::boolean_output("contact", "Drum in contact with the soil (phase 1 or 2)", |m| m.engine.phase != Phase::Hop),
             V::integer_output("regime", "From the last 8 vibrator cycles: 0 not yet known, 1 continuous contact, 2 partial uplift, 3 double jump (period 2 cycles), 4 chaotic", |m| m.regime() as i32),

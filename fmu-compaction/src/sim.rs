@@ -150,3 +150,74 @@ pub fn subharmonic(x: &[f64], spc: usize) -> f64 {
     };
     bin(cycles / 2) / bin(cycles)
 }
+
+/// What one pass of the rolling drum left on the middle of the strip.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PassSummary {
+    /// 1, 2, ...: odd forward, even back.
+    pub pass: u32,
+    /// Mean rut depth (plastic set) of the middle cells after the pass, and what this pass added, m.
+    pub rut: f64,
+    pub rut_added: f64,
+    /// Mean accumulated plastic strain and the eps of that soil on the compaction path.
+    pub kappa: f64,
+    pub eps: f64,
+    /// Share of the middle cells last pressed in each regime (index = Regime code 0..4).
+    pub regime_share: [f64; 5],
+    /// Max soil force over the pass, N.
+    pub peak_force: f64,
+}
+
+impl PassSummary {
+    /// The regime most of the middle cells were pressed in.
+    pub fn regime(&self) -> Regime {
+        let k = (0..5).max_by(|&a, &b| self.regime_share[a].total_cmp(&self.regime_share[b])).unwrap_or(0);
+        [Regime::Unknown, Regime::ContinuousContact, Regime::PartialUplift, Regime::DoubleJump, Regime::Chaotic][k]
+    }
+}
+
+/// `n` passes forward and back over a strip of `length` (the drum reverses at its ends; the middle cells
+/// `margin` away from the ends are summarised), stand-alone machine, constant frequency and |speed|.
+pub fn passes(params: &Params, geo: crate::strip::Rolling, eps0: f64, f_v: f64, speed: f64, length: f64, margin: f64, n: u32) -> Result<Vec<PassSummary>, String> {
+    if !(speed > 0.0 && length > 2.0 * margin && margin >= 0.0) {
+        return Err(format!("passes: speed = {speed} m/s must be > 0 and length = {length} m > 2 margin = {} m", 2.0 * margin));
+    }
+    if length + 1.0 > geo.window {
+        return Err(format!("passes: the strip ({length} m) must lie within strip.window = {} m of the drum", geo.window));
+    }
+    let kappa0 = geo.path.kappa_of_eps(eps0, params.soil.c_se).map_err(|e| e.to_string())?;
+    let mut p = *params;
+    p.soil = geo.path.soil(kappa0, p.soil.c_se);
+    let mut e = Engine::new(p, Mode::StandAlone, f_v, 0.0)?.rolling(geo, kappa0, speed)?;
+    let h = 1.0 / (8.0 * f_v);
+    let cells = |e: &Engine| -> Vec<crate::strip::Cell> {
+        let st = e.strip.as_ref().expect("rolling");
+        st.range(margin, length - margin).map(|i| st.cell(i)).collect()
+    };
+    let mut out = Vec::new();
+    let mut rut_before = 0.0;
+    for k in 1..=n {
+        let v = if k % 2 == 1 { speed } else { -speed };
+        e.set_speed(v)?;
+        let mut peak: f64 = 0.0;
+        loop {
+            e.advance(h)?;
+            peak = peak.max(e.x[crate::engine::F]);
+            let x = e.strip.as_ref().expect("rolling").x;
+            if (v > 0.0 && x >= length) || (v < 0.0 && x <= 0.0) {
+                break;
+            }
+        }
+        let c = cells(&e);
+        let m = c.len() as f64;
+        let rut = c.iter().map(|c| c.d).sum::<f64>() / m;
+        let kappa = c.iter().map(|c| c.kappa).sum::<f64>() / m;
+        let mut share = [0.0; 5];
+        for cell in &c {
+            share[cell.regime.min(4) as usize] += 1.0 / m;
+        }
+        out.push(PassSummary { pass: k, rut, rut_added: rut - rut_before, kappa, eps: geo.path.soil(kappa, p.soil.c_se).eps(), regime_share: share, peak_force: peak });
+        rut_before = rut;
+    }
+    Ok(out)
+}

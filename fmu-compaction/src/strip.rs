@@ -90,6 +90,8 @@ pub struct Cell {
     pub d: f64,
     /// Accumulated plastic strain (compaction state), 1.
     pub kappa: f64,
+    /// Regime code (crate::Regime) of the drum when it last pressed this cell (0: never).
+    pub regime: u8,
 }
 
 /// The cells near the drum. Cell i covers [i dx, (i+1) dx) of the path.
@@ -107,7 +109,7 @@ pub struct Strip {
 
 impl Strip {
     pub fn new(geo: Rolling, x: f64, kappa0: f64) -> Strip {
-        let mut s = Strip { geo, first: 0, cells: VecDeque::new(), virgin: Cell { d: 0.0, kappa: kappa0 }, x };
+        let mut s = Strip { geo, first: 0, cells: VecDeque::new(), virgin: Cell { d: 0.0, kappa: kappa0, regime: 0 }, x };
         s.first = s.index(x - geo.window);
         s.keep_window();
         s
@@ -145,7 +147,7 @@ impl Strip {
     }
 
     /// Cells whose centre lies in [x0, x1] (x0 <= x1).
-    fn range(&self, x0: f64, x1: f64) -> std::ops::RangeInclusive<i64> {
+    pub fn range(&self, x0: f64, x1: f64) -> std::ops::RangeInclusive<i64> {
         let dx = self.geo.cell;
         ((x0 / dx - 0.5).ceil() as i64)..=((x1 / dx - 0.5).floor() as i64)
     }
@@ -169,7 +171,7 @@ impl Strip {
 
     /// Mean plastic set and compaction state under the patch [x - a, x + a].
     pub fn patch(&self, a: f64) -> Cell {
-        Cell { d: self.mean(self.x - a, self.x + a, |c| c.d), kappa: self.mean(self.x - a, self.x + a, |c| c.kappa) }
+        Cell { d: self.mean(self.x - a, self.x + a, |c| c.d), kappa: self.mean(self.x - a, self.x + a, |c| c.kappa), regime: 0 }
     }
 
     /// Mean plastic set of the band the drum enters while it travels `dist` (signed) beyond its patch edge.
@@ -182,14 +184,16 @@ impl Strip {
     }
 
     /// Presses the cells under the patch to the drum's plastic surface `p` (depth below the initial surface).
-    pub fn press(&mut self, a: f64, p: f64) {
+    /// `regime` is recorded in every cell under the patch.
+    pub fn press(&mut self, a: f64, p: f64, regime: u8) {
         let layer = self.geo.layer;
         for i in self.range(self.x - a, self.x + a) {
-            if let Some(c) = usize::try_from(i - self.first).ok().and_then(|k| self.cells.get_mut(k))
-                && p > c.d
-            {
-                c.kappa += (p - c.d) / layer;
-                c.d = p;
+            if let Some(c) = usize::try_from(i - self.first).ok().and_then(|k| self.cells.get_mut(k)) {
+                c.regime = regime;
+                if p > c.d {
+                    c.kappa += (p - c.d) / layer;
+                    c.d = p;
+                }
             }
         }
     }
@@ -214,7 +218,7 @@ mod tests {
     fn window_is_bounded_and_follows_the_drum() {
         let mut s = Strip::new(geo(), 0.0, 0.0);
         assert_eq!(s.cells.len(), 401);
-        s.press(0.1, 0.01);
+        s.press(0.1, 0.01, 1);
         assert_eq!(s.cell(0).d, 0.01);
         assert_eq!(s.cell(-10).d, 0.01);
         assert_eq!(s.cell(10).d, 0.0); // centre 0.105 outside the patch
@@ -246,11 +250,12 @@ mod tests {
     #[test]
     fn press_raises_strain_by_the_set_over_the_layer() {
         let mut s = Strip::new(geo(), 0.0, 0.0);
-        s.press(0.05, 0.006);
-        s.press(0.05, 0.003); // shallower: no change
+        s.press(0.05, 0.006, 1);
+        s.press(0.05, 0.003, 2); // shallower: no change but the regime
         let c = s.cell(0);
         assert_eq!(c.d, 0.006);
         assert!((c.kappa - 0.02).abs() < 1e-15);
+        assert_eq!(c.regime, 2);
         let p = s.patch(0.05);
         assert!((p.d - 0.006).abs() < 1e-15);
         assert_eq!(s.entering(0.05, 0.03), 0.0);

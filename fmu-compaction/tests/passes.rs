@@ -1,0 +1,38 @@
+//! Pass-to-pass compaction (issue 16): passes forward and back over one strip, each starting from the soil
+//! the last one left, along the compaction path through the three Table 4-6 soils.
+
+use fmu_compaction::*;
+
+#[test]
+fn passes_compact_the_strip_until_the_drum_double_jumps() {
+    let d = Data::load().unwrap();
+    let r = sim::passes(&baseline(0.34).unwrap(), d.rolling, 0.34, 33.0, d.speed, 10.0, 1.0, 10).unwrap();
+    for s in &r {
+        eprintln!("pass {}: rut {:.2} mm (+{:.2}), strain {:.4}, eps {:.3}, {:?} {:?}", s.pass, s.rut * 1e3, s.rut_added * 1e3, s.kappa, s.eps, s.regime(), s.regime_share);
+    }
+    // The loose soil: continuous contact in the first pass (Figure 4-12).
+    assert_eq!(r[0].regime(), Regime::ContinuousContact);
+    for w in r.windows(2) {
+        // Every pass deepens the rut by less than the one before, and stiffens the soil.
+        assert!(w[1].rut_added > 0.0 && w[1].rut_added < w[0].rut_added, "pass {}: {} after {}", w[1].pass, w[1].rut_added, w[0].rut_added);
+        assert!(w[1].kappa > w[0].kappa && w[1].eps > w[0].eps);
+        // The regime only moves on: continuous -> partial uplift -> double jump.
+        assert!(w[1].regime() as i32 >= w[0].regime() as i32, "pass {}: {:?} after {:?}", w[1].pass, w[1].regime(), w[0].regime());
+    }
+    // Continued compaction starts the double jump (the thesis's reason for lower amplitudes in the final
+    // passes, section 5.3.1) once the soil is near the stationary model's onset (0.853 for the continuous
+    // law): passes mostly in double jump have eps > 0.84, passes below 0.83 have none.
+    let last = r.last().unwrap();
+    assert_eq!(last.regime(), Regime::DoubleJump, "{last:?}");
+    for s in &r {
+        if s.regime() == Regime::DoubleJump {
+            assert!(s.eps > 0.84, "pass {}: double jump at eps {}", s.pass, s.eps);
+        }
+        if s.eps < 0.83 {
+            assert!(s.regime() as i32 <= Regime::PartialUplift as i32, "pass {}", s.pass);
+        }
+    }
+    // Uplift appears between the loose and the medium soil (stationary continuous-law boundary 0.71).
+    let first_uplift = r.iter().find(|s| s.regime() == Regime::PartialUplift).unwrap();
+    assert!((0.69..0.80).contains(&first_uplift.eps), "uplift from eps {}", first_uplift.eps);
+}
