@@ -78,6 +78,9 @@ pub struct Cycle {
     /// Lowest and highest drum elevation y_d in the cycle (located turning points), m.
     pub y_min: f64,
     pub y_max: f64,
+    /// Soil force at the lowest and highest drum position of the cycle, N (for k_b).
+    pub f_at_min: f64,
+    pub f_at_max: f64,
     /// Time in contact, s.
     pub contact_time: f64,
     /// Plastic deformation added in this cycle, m.
@@ -94,7 +97,7 @@ pub struct Cycle {
 
 impl Cycle {
     fn new() -> Self {
-        Cycle { t_end: 0.0, peak_force: 0.0, liftoffs: 0, landings: 0, switches: 0, y_min: f64::INFINITY, y_max: f64::NEG_INFINITY, contact_time: 0.0, dp: 0.0, max_depth: f64::NEG_INFINITY, residual: None }
+        Cycle { t_end: 0.0, peak_force: 0.0, liftoffs: 0, landings: 0, switches: 0, y_min: f64::INFINITY, y_max: f64::NEG_INFINITY, f_at_min: 0.0, f_at_max: 0.0, contact_time: 0.0, dp: 0.0, max_depth: f64::NEG_INFINITY, residual: None }
     }
 }
 
@@ -141,6 +144,10 @@ pub struct Engine {
     /// entering the patch (m, held over a cycle), and the patch soil that the next loading takes on.
     pub strip: Option<Strip>,
     pub speed: f64,
+    /// Drum acceleration sampled at `samples_per_cycle` fixed vibrator phases over the last two cycles
+    /// (the compaction-meter values, crate::ccc), and the values of the last completed cycle.
+    pub acc_samples: Vec<f64>,
+    pub ccc: crate::ccc::Ccc,
     /// Rolling: passes begun (a pass ends when the travel direction reverses).
     pub pass: u32,
     /// Sign of the last nonzero travel speed (0 before the first).
@@ -202,6 +209,8 @@ impl Engine {
             speed: 0.0,
             pass: 0,
             direction: 0.0,
+            acc_samples: Vec::new(),
+            ccc: crate::ccc::Ccc::default(),
             half_patch: 0.0,
             entering: 0.0,
             next_soil: None,
@@ -404,7 +413,10 @@ impl Engine {
 
     /// Drum acceleration, m/s^2 (from the current phase's equation, so it includes the soil force).
     pub fn accel(&self) -> f64 {
-        let a = self.matrix(self.phase);
+        self.accel_with(&self.matrix(self.phase))
+    }
+
+    fn accel_with(&self, a: &Mat) -> f64 {
         (a.row(VD) * self.x)[0]
     }
 
@@ -445,8 +457,14 @@ impl Engine {
         if x[F] > self.current.peak_force {
             self.current.peak_force = x[F];
         }
-        self.current.y_min = self.current.y_min.min(x[YD]);
-        self.current.y_max = self.current.y_max.max(x[YD]);
+        if x[YD] < self.current.y_min {
+            self.current.y_min = x[YD];
+            self.current.f_at_min = x[F];
+        }
+        if x[YD] > self.current.y_max {
+            self.current.y_max = x[YD];
+            self.current.f_at_max = x[F];
+        }
     }
 
     /// Advances by `h` with the inputs held. Errors name the cause; the state is then unchanged.
@@ -481,7 +499,11 @@ impl Engine {
             self.x[COS] = self.phi.cos();
             self.x[SIN] = self.phi.sin();
             self.x[ONE] = 1.0;
-            let to_boundary = (2.0 * PI - self.phi) / w;
+            // Sub-steps end on a fixed grid of vibrator phases, where the drum acceleration is sampled for
+            // the compaction-meter values: independent of the communication step.
+            let grid = 2.0 * PI / self.params.numerics.samples_per_cycle.round();
+            let next_phi = (((self.phi / grid) * (1.0 + 1e-12)).floor() + 1.0) * grid;
+            let to_boundary = (next_phi.min(2.0 * PI) - self.phi) / w;
             let mut dt = h_s.min(t_end - self.t);
             let mut at_boundary = false;
             if to_boundary <= dt * (1.0 + 1e-12) {
@@ -564,7 +586,9 @@ impl Engine {
                     mats = [None, None, None]; // the patch soil may have changed
                 }
             } else if at_boundary {
-                self.phi = 2.0 * PI;
+                self.phi = next_phi.min(2.0 * PI);
+                let a = self.accel_with(&self.matrix(self.phase));
+                self.acc_samples.push(a);
             }
             if self.phi >= 2.0 * PI * (1.0 - 1e-13) {
                 self.phi = (self.phi - 2.0 * PI).max(0.0);
@@ -660,6 +684,11 @@ impl Engine {
             self.ground_rate = (target - self.ground) / dur;
         }
         self.cycle_start_t = self.t;
+        let spc = self.params.numerics.samples_per_cycle.round() as usize;
+        if self.acc_samples.len() > 2 * spc {
+            self.acc_samples.drain(..self.acc_samples.len() - 2 * spc);
+        }
+        self.ccc = crate::ccc::Ccc::of(&self.acc_samples, spc, &c, self.cycles.last());
         if self.cycles.len() == MAX_CYCLES {
             self.cycles.remove(0);
         }

@@ -60,7 +60,7 @@ mod tests {
     use super::*;
 
     fn cycle(peak: f64, contact: f64, liftoffs: u32) -> Cycle {
-        Cycle { t_end: 0.0, peak_force: peak, liftoffs, landings: liftoffs, switches: 0, y_min: 0.0, y_max: 0.0, contact_time: contact, dp: 0.0, max_depth: 0.0, residual: None }
+        Cycle { t_end: 0.0, peak_force: peak, liftoffs, landings: liftoffs, switches: 0, y_min: 0.0, y_max: 0.0, f_at_min: 0.0, f_at_max: 0.0, contact_time: contact, dp: 0.0, max_depth: 0.0, residual: None }
     }
 
     #[test]

@@ -166,6 +166,11 @@ pub struct PassSummary {
     pub regime_share: [f64; 5],
     /// Max soil force over the pass, N.
     pub peak_force: f64,
+    /// Mean CMV and RMV over the cycles of the pass with the drum over the middle of the strip.
+    pub cmv: f64,
+    pub rmv: f64,
+    /// Mean k_b over the same cycles, N/m.
+    pub k_b: f64,
 }
 
 impl PassSummary {
@@ -200,10 +205,15 @@ pub fn passes(params: &Params, geo: crate::strip::Rolling, eps0: f64, f_v: f64, 
         let v = if k % 2 == 1 { speed } else { -speed };
         e.set_speed(v)?;
         let mut peak: f64 = 0.0;
+        let (mut cmv, mut rmv, mut kb, mut nc, mut seen) = (0.0, 0.0, 0.0, 0.0, e.n_cycles);
         loop {
             e.advance(h)?;
             peak = peak.max(e.x[crate::engine::F]);
             let x = e.strip.as_ref().expect("rolling").x;
+            if e.n_cycles > seen && x > margin && x < length - margin {
+                (cmv, rmv, kb, nc) = (cmv + e.ccc.cmv, rmv + e.ccc.rmv, kb + e.ccc.k_b, nc + 1.0);
+            }
+            seen = e.n_cycles;
             if (v > 0.0 && x >= length) || (v < 0.0 && x <= 0.0) {
                 break;
             }
@@ -216,7 +226,7 @@ pub fn passes(params: &Params, geo: crate::strip::Rolling, eps0: f64, f_v: f64, 
         for cell in &c {
             share[cell.regime.min(4) as usize] += 1.0 / m;
         }
-        out.push(PassSummary { pass: k, rut, rut_added: rut - rut_before, kappa, eps: geo.path.soil(kappa, p.soil.c_se).eps(), regime_share: share, peak_force: peak });
+        out.push(PassSummary { pass: k, rut, rut_added: rut - rut_before, kappa, eps: geo.path.soil(kappa, p.soil.c_se).eps(), regime_share: share, peak_force: peak, cmv: cmv / nc, rmv: rmv / nc, k_b: kb / nc });
         rut_before = rut;
     }
     Ok(out)

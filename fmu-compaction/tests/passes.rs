@@ -32,6 +32,27 @@ fn passes_compact_the_strip_until_the_drum_double_jumps() {
             assert!(s.regime() as i32 <= Regime::PartialUplift as i32, "pass {}", s.pass);
         }
     }
+    // The compaction-meter values along the path: RMV flags the double jump only (0.10 there, < 0.03
+    // before), k_b rises with every pass until then (17.5 -> 31.1 MN/m), CMV rises over the partial-
+    // uplift passes (4.9 -> 11.7) and is higher in the double jump than in continuous contact.
+    for s in &r {
+        if s.regime() == Regime::DoubleJump {
+            assert!(s.rmv > 0.05, "pass {}: RMV {}", s.pass, s.rmv);
+        } else {
+            assert!(s.rmv < 0.03, "pass {}: RMV {}", s.pass, s.rmv);
+        }
+    }
+    let before_dj: Vec<_> = r.iter().filter(|s| s.regime() != Regime::DoubleJump).collect();
+    for w in before_dj.windows(2) {
+        assert!(w[1].k_b > w[0].k_b, "pass {}: k_b {} after {}", w[1].pass, w[1].k_b, w[0].k_b);
+    }
+    let uplift: Vec<_> = r.iter().filter(|s| s.regime() == Regime::PartialUplift && s.regime_share[2] > 0.6).collect();
+    assert!(uplift.len() >= 4);
+    for w in uplift.windows(2) {
+        assert!(w[1].cmv > w[0].cmv, "pass {}: CMV {} after {}", w[1].pass, w[1].cmv, w[0].cmv);
+    }
+    let cont_max = r.iter().filter(|s| s.regime() == Regime::ContinuousContact).map(|s| s.cmv).fold(0.0, f64::max);
+    assert!(last.cmv > 2.0 * cont_max, "CMV {} vs continuous contact {cont_max}", last.cmv);
     // Uplift appears between the loose and the medium soil (stationary continuous-law boundary 0.71).
     let first_uplift = r.iter().find(|s| s.regime() == Regime::PartialUplift).unwrap();
     assert!((0.69..0.80).contains(&first_uplift.eps), "uplift from eps {}", first_uplift.eps);
