@@ -1,14 +1,24 @@
-//! Wall time of 3 s of simulated time through the Model interface at 0.1 ms and 1 ms steps.
+//! Compaction.fmu's own cost per step through the Model interface (what the FMU's doStep runs), at the
+//! compaction scenario's 1e-4 s step: stationary and rolling, stand-alone and coupled. Best of 3 runs.
 use fmi2_slave::Model;
 use fmu_compaction::CompactionFmu;
 fn main() {
-    for (mode, h) in [(0, 1e-4), (1, 1e-4), (0, 1e-3)] {
-        let mut m = CompactionFmu::default();
-        m.mode = mode;
-        m.initialize(0.0).unwrap();
-        let t = std::time::Instant::now();
-        let n = (3.0 / h) as usize;
-        for i in 0..n { m.mount_force_in = 0.0; m.do_step(i as f64 * h, h).unwrap(); }
-        println!("mode {mode} h {h}: {:?}", t.elapsed());
+    for (model, mode, h) in [(0, 0, 1e-4), (0, 1, 1e-4), (1, 0, 1e-4), (1, 1, 1e-4), (1, 1, 1e-3)] {
+        let mut best = f64::INFINITY;
+        for _ in 0..3 {
+            let mut m = CompactionFmu::default();
+            m.mode = mode;
+            m.soil_model = model;
+            m.initialize(0.0).unwrap();
+            let n = (3.0 / h) as usize;
+            let t = std::time::Instant::now();
+            for i in 0..n {
+                // Coupled: a mount force that changes every step, as Ride.fmu's does.
+                m.mount_force_in = if mode == 1 { 1e3 * (i as f64 * 0.37).sin() } else { 0.0 };
+                m.do_step(i as f64 * h, h).unwrap();
+            }
+            best = best.min(t.elapsed().as_secs_f64() / n as f64);
+        }
+        println!("soil.model {model} mode {mode} h {h}: {:.2} us/step", best * 1e6);
     }
 }

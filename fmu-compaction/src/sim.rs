@@ -181,9 +181,22 @@ impl PassSummary {
     }
 }
 
-/// `n` passes forward and back over a strip of `length` (the drum reverses at its ends; the middle cells
-/// `margin` away from the ends are summarised), stand-alone machine, constant frequency and |speed|.
-pub fn passes(params: &Params, geo: crate::strip::Rolling, eps0: f64, f_v: f64, speed: f64, length: f64, margin: f64, n: u32) -> Result<Vec<PassSummary>, String> {
+/// A pass-to-pass run: `n` passes forward and back over a strip of `length` m (the drum reverses at its
+/// ends; the cells `margin` m away from the ends are summarised) of untouched soil `eps0`, at constant
+/// vibrator frequency `f_v` and |`speed`| (m/s).
+#[derive(Debug, Clone, Copy)]
+pub struct PassPlan {
+    pub eps0: f64,
+    pub f_v: f64,
+    pub speed: f64,
+    pub length: f64,
+    pub margin: f64,
+    pub n: u32,
+}
+
+/// Runs `plan` with the stand-alone machine of `params` on the strip `geo`.
+pub fn passes(params: &Params, geo: crate::strip::Rolling, plan: PassPlan) -> Result<Vec<PassSummary>, String> {
+    let PassPlan { eps0, f_v, speed, length, margin, n } = plan;
     if !(speed > 0.0 && length > 2.0 * margin && margin >= 0.0) {
         return Err(format!("passes: speed = {speed} m/s must be > 0 and length = {length} m > 2 margin = {} m", 2.0 * margin));
     }

@@ -6,7 +6,7 @@ use fmu_compaction::*;
 #[test]
 fn passes_compact_the_strip_until_the_drum_double_jumps() {
     let d = Data::load().unwrap();
-    let r = sim::passes(&baseline(0.34).unwrap(), d.rolling, 0.34, 33.0, d.speed, 10.0, 1.0, 10).unwrap();
+    let r = sim::passes(&baseline(0.34).unwrap(), d.rolling, sim::PassPlan { eps0: 0.34, f_v: 33.0, speed: d.speed, length: 10.0, margin: 1.0, n: 10 }).unwrap();
     for s in &r {
         eprintln!("pass {}: rut {:.2} mm (+{:.2}), strain {:.4}, eps {:.3}, {:?} {:?}", s.pass, s.rut * 1e3, s.rut_added * 1e3, s.kappa, s.eps, s.regime(), s.regime_share);
     }
