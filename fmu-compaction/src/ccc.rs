@@ -11,10 +11,14 @@
 //!   k_b = (F(z_max) - F(z_min)) / (z_max - z_min) with z the drum depth and F the soil force; at the turning points the drum velocity is 0, so a visco-elastic
 //!   soil gives its spring stiffness (k_se on elastic soil) without its damping.
 //!
-//! The amplitudes are exact DFT bins of the acceleration sampled at N fixed vibrator phases per cycle over
-//! the last two cycles (bins 1, 2, 4 of 2N samples are w/2, w, 2 w: no leakage for periodic motion).
+//! The amplitudes are exact DFT bins of the acceleration sampled at SAMPLES = 16 fixed vibrator phases per
+//! cycle over the last two cycles (bins 1, 2, 4 of 2N samples are w/2, w, 2 w: no leakage for periodic motion).
 
 use crate::engine::Cycle;
+
+/// Acceleration samples per vibrator cycle: resolves the harmonics to 8 f_v. Each sample ends a solver
+/// sub-step, whose propagator is a fresh matrix exponential (most of the step cost), hence not more.
+pub const SAMPLES: usize = 16;
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -59,7 +63,7 @@ impl Ccc {
 
 /// (CMV, RMV) of two cycles of acceleration sampled `spc` times per cycle; (0, 0) before two cycles.
 pub fn harmonics(samples: &[f64], spc: usize) -> (f64, f64) {
-    if spc < 8 || samples.len() < 2 * spc {
+    if spc < 5 || samples.len() < 2 * spc {
         return (0.0, 0.0);
     }
     let x = &samples[samples.len() - 2 * spc..];

@@ -30,7 +30,7 @@ use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-pub const N: usize = 10;
+pub const N: usize = 11;
 pub type Mat = SMatrix<f64, N, N>;
 pub type Vecn = SVector<f64, N>;
 
@@ -45,6 +45,9 @@ pub const P: usize = 6;
 pub const COS: usize = 7;
 pub const SIN: usize = 8;
 pub const ONE: usize = 9;
+/// The mount-force input (coupled mode), a state with zero rate: the matrices do not depend on it, so
+/// their exponentials are reused from step to step.
+pub const MF: usize = 10;
 
 /// Drum-soil interaction phase (integer output `phase`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -160,8 +163,31 @@ pub struct Engine {
     pub n_cycles: u64,
     /// Number of located phase switches (diagnostics).
     pub n_switches: u64,
+    /// Matrices and exponentials reused while nothing they depend on changes (`version` counts the
+    /// changes); not part of the state: an instance restored without them recomputes the same numbers.
+    #[serde(skip)]
+    cache: MatCache,
+    #[serde(skip)]
+    version: u64,
     /// When Some, every switch is appended (tests and diagnostics).
     pub log: Option<Vec<Switch>>,
+}
+
+#[derive(Debug, Clone, Default)]
+struct MatCache {
+    version: u64,
+    entries: [Option<Box<CacheEntry>>; 3],
+}
+
+#[derive(Debug, Clone)]
+struct CacheEntry {
+    a: Mat,
+    h_s: f64,
+    phi_hs: Mat,
+    /// Other sub-step lengths met lately and their propagators, most recent first (a constant
+    /// communication step cut by the phase grid repeats a few lengths).
+    last: Vec<(f64, Mat)>,
+    events: Vec<(EvKind, Vecn, f64)>,
 }
 
 /// A located phase switch.
@@ -218,6 +244,8 @@ impl Engine {
             cycles: Vec::new(),
             n_cycles: 0,
             n_switches: 0,
+            cache: MatCache::default(),
+            version: 1,
             log: None,
         })
     }
@@ -240,6 +268,7 @@ impl Engine {
 
     /// Rolling: a = sqrt(2 R delta_stat) for the soil in effect, and D for the next cycle's travel.
     fn update_patch(&mut self) {
+        self.version += 1;
         if let Some(st) = &self.strip {
             self.half_patch = (2.0 * st.geo.radius * self.params.delta_stat()).sqrt();
             self.entering = st.entering(self.half_patch, self.speed / self.f_v);
@@ -288,7 +317,7 @@ impl Engine {
                 }
             }
             Mode::Coupled => {
-                drum[ONE] += self.mount_force;
+                drum[MF] += 1.0;
             }
         }
         if phase != Phase::Hop {
@@ -395,8 +424,12 @@ impl Engine {
         if !mount_force.is_finite() || mount_force.abs() > 1.0e8 {
             return Err(format!("mount.force = {mount_force} N is outside the allowed range [-1e8, 1e8] N"));
         }
+        if f_v != self.f_v {
+            self.version += 1;
+        }
         self.f_v = f_v;
         self.mount_force = mount_force;
+        self.x[MF] = if self.mode == Mode::Coupled { mount_force } else { 0.0 };
         Ok(())
     }
 
@@ -406,6 +439,9 @@ impl Engine {
         if speed != 0.0 && speed.signum() != self.direction {
             self.pass += 1;
             self.direction = speed.signum();
+        }
+        if speed != self.speed {
+            self.version += 1;
         }
         self.speed = speed;
         Ok(())
@@ -467,17 +503,13 @@ impl Engine {
         }
     }
 
-    /// Advances by `h` with the inputs held. Errors name the cause; the state is then unchanged.
+    /// Advances by `h` with the inputs held. Errors name the cause; after an error inside the step the
+    /// state is where it occurred (the FMU then reports fmi2Error: the instance cannot continue).
     pub fn advance(&mut self, h: f64) -> Result<(), String> {
         if !(h.is_finite() && h > 0.0) {
             return Err(format!("step size {h} s must be a positive finite number"));
         }
-        let backup = self.clone();
-        let r = self.advance_inner(h);
-        if r.is_err() {
-            *self = backup;
-        }
-        r
+        self.advance_inner(h)
     }
 
     /// As [`Engine::advance`] but leaves the state where an error occurred (diagnostics).
@@ -492,16 +524,16 @@ impl Engine {
         let period = 1.0 / self.f_v;
         let h_s = period / self.params.numerics.samples_per_cycle;
         let tol = self.params.numerics.event_tolerance * period;
-        let mut mats: [Option<(Mat, Mat)>; 3] = [None, None, None]; // (A, exp(A h_s)) per phase
         let mut zero_switches = 0u32;
         while t_end - self.t > 1e-12 * period {
             // Vibrator states from the integrated phase (no drift).
             self.x[COS] = self.phi.cos();
             self.x[SIN] = self.phi.sin();
             self.x[ONE] = 1.0;
+            self.x[MF] = if self.mode == Mode::Coupled { self.mount_force } else { 0.0 };
             // Sub-steps end on a fixed grid of vibrator phases, where the drum acceleration is sampled for
             // the compaction-meter values: independent of the communication step.
-            let grid = 2.0 * PI / self.params.numerics.samples_per_cycle.round();
+            let grid = 2.0 * PI / crate::ccc::SAMPLES as f64;
             let next_phi = (((self.phi / grid) * (1.0 + 1e-12)).floor() + 1.0) * grid;
             let to_boundary = (next_phi.min(2.0 * PI) - self.phi) / w;
             let mut dt = h_s.min(t_end - self.t);
@@ -510,19 +542,37 @@ impl Engine {
                 dt = to_boundary;
                 at_boundary = true;
             }
-            let k = self.phase as usize - 1;
-            if mats[k].is_none() {
-                let a = self.matrix(self.phase);
-                mats[k] = Some((a, (a * h_s).exp()));
+            if self.cache.version != self.version {
+                self.cache = MatCache { version: self.version, entries: Default::default() };
             }
-            let (a, phi_hs) = mats[k].unwrap();
-            let prop = |tau: f64| -> Mat { if (tau - h_s).abs() <= 1e-15 * h_s { phi_hs } else { (a * tau).exp() } };
+            let k = self.phase as usize - 1;
+            if self.cache.entries[k].as_ref().is_none_or(|e| e.h_s != h_s) {
+                let a = self.matrix(self.phase);
+                let events = self.events(self.phase, &a);
+                self.cache.entries[k] = Some(Box::new(CacheEntry { a, h_s, phi_hs: (a * h_s).exp(), last: Vec::with_capacity(4), events }));
+            }
+            // The entry leaves the cache for the sub-step (a pointer move) and goes back at its end.
+            let mut ent = self.cache.entries[k].take().expect("filled above");
+            let phi_dt = if (dt - h_s).abs() <= 1e-15 * h_s {
+                ent.phi_hs
+            } else if let Some(i) = ent.last.iter().position(|(l, _)| *l == dt) {
+                let hit = ent.last.remove(i);
+                ent.last.insert(0, hit);
+                hit.1
+            } else {
+                let m = (ent.a * dt).exp();
+                ent.last.truncate(3);
+                ent.last.insert(0, (dt, m));
+                m
+            };
+            let (a, phi_hs) = (&ent.a, &ent.phi_hs);
+            let prop = |tau: f64| -> Mat { if (tau - h_s).abs() <= 1e-15 * h_s { *phi_hs } else { (a * tau).exp() } };
+            let events = &ent.events;
             let x0 = self.x;
-            let x1 = prop(dt) * x0;
-            let events = self.events(self.phase, &a);
+            let x1 = phi_dt * x0;
             // Earliest switch in (0, dt].
             let mut first: Option<(f64, Phase)> = None;
-            for (kind, c, floor) in &events {
+            for (kind, c, floor) in events.iter() {
                 if let EvKind::Switch(to) = kind {
                     let g = |tau: f64| (c.transpose() * (prop(tau) * x0))[0];
                     let g1 = c.dot(&x1);
@@ -558,6 +608,7 @@ impl Engine {
                 let xe = prop(tt) * x0;
                 self.record_point(&xe);
             }
+            self.cache.entries[k] = Some(ent);
             // Accept the sub-step up to tau.
             if self.phase != Phase::Hop {
                 self.current.contact_time += tau;
@@ -582,9 +633,6 @@ impl Engine {
                 // A switch may move F (the anchored law jumps at loading-to-unloading): record the new value.
                 let x = self.x;
                 self.record_point(&x);
-                if self.strip.is_some() {
-                    mats = [None, None, None]; // the patch soil may have changed
-                }
             } else if at_boundary {
                 self.phi = next_phi.min(2.0 * PI);
                 let a = self.accel_with(&self.matrix(self.phase));
@@ -593,9 +641,6 @@ impl Engine {
             if self.phi >= 2.0 * PI * (1.0 - 1e-13) {
                 self.phi = (self.phi - 2.0 * PI).max(0.0);
                 self.close_cycle();
-                if self.strip.is_some() {
-                    mats = [None, None, None]; // new D for the next cycle
-                }
             }
         }
         Ok(())
@@ -684,7 +729,7 @@ impl Engine {
             self.ground_rate = (target - self.ground) / dur;
         }
         self.cycle_start_t = self.t;
-        let spc = self.params.numerics.samples_per_cycle.round() as usize;
+        let spc = crate::ccc::SAMPLES;
         if self.acc_samples.len() > 2 * spc {
             self.acc_samples.drain(..self.acc_samples.len() - 2 * spc);
         }
@@ -701,6 +746,7 @@ impl Engine {
             let patch = st.patch(self.half_patch);
             self.next_soil = Some(st.geo.path.soil(patch.kappa, self.params.soil.c_se));
             self.entering = st.entering(self.half_patch, self.speed / self.f_v);
+            self.version += 1;
         }
         let x = self.x;
         self.record_point(&x);

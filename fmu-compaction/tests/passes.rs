@@ -34,7 +34,7 @@ fn passes_compact_the_strip_until_the_drum_double_jumps() {
     }
     // The compaction-meter values along the path: RMV flags the double jump only (0.10 there, < 0.03
     // before), k_b rises with every pass until then (17.5 -> 31.1 MN/m), CMV rises over the partial-
-    // uplift passes (4.9 -> 11.7) and is higher in the double jump than in continuous contact.
+    // uplift passes (5.0 -> 11.5) and is higher in the double jump (12.7) than in continuous contact (5.1).
     for s in &r {
         if s.regime() == Regime::DoubleJump {
             assert!(s.rmv > 0.05, "pass {}: RMV {}", s.pass, s.rmv);
@@ -53,6 +53,7 @@ fn passes_compact_the_strip_until_the_drum_double_jumps() {
     }
     let cont_max = r.iter().filter(|s| s.regime() == Regime::ContinuousContact).map(|s| s.cmv).fold(0.0, f64::max);
     assert!(last.cmv > 2.0 * cont_max, "CMV {} vs continuous contact {cont_max}", last.cmv);
+    assert!(last.k_b > r[0].k_b);
     // Uplift appears between the loose and the medium soil (stationary continuous-law boundary 0.71).
     let first_uplift = r.iter().find(|s| s.regime() == Regime::PartialUplift).unwrap();
     assert!((0.69..0.80).contains(&first_uplift.eps), "uplift from eps {}", first_uplift.eps);
