@@ -1,13 +1,13 @@
-//! A rolling drum: mean drum height and rut depth per second, patch soil.
+//! A rolling drum from loose soil: mean drum height and rut depth per second, patch soil.
+//! Arguments: speed (m/s), compaction.kappa_medium, compaction.kappa_dense.
 use fmu_compaction::engine::{Engine, Mode, P, YD};
-use fmu_compaction::strip::{CompactionPath, Rolling};
 fn main() {
     let args: Vec<f64> = std::env::args().skip(1).map(|s| s.parse().unwrap()).collect();
     let speed = *args.first().unwrap_or(&0.83);
-    let (km, kd) = (*args.get(1).unwrap_or(&0.02), *args.get(2).unwrap_or(&0.04));
+    let (km, kd) = (*args.get(1).unwrap_or(&0.10), *args.get(2).unwrap_or(&0.20));
     let p = fmu_compaction::baseline(0.34).unwrap();
-    let path = CompactionPath { points: [(0.0, 6.44e6, 12.5e6), (km, 82.1e6, 31.9e6), (kd, 283e6, 42.3e6)] };
-    let geo = Rolling { radius: 0.75, width: 2.13, layer: 0.3, cell: 0.01, window: 50.0, path };
+    let mut geo = fmu_compaction::Data::load().unwrap().rolling;
+    (geo.path.points[1].0, geo.path.points[2].0) = (km, kd);
     let mut e = Engine::new(p, Mode::StandAlone, 33.0, 0.0).unwrap().rolling(geo, 0.0, speed).unwrap();
     let h = 1e-3;
     for sec in 0..12 {
