@@ -24,12 +24,13 @@
 //! With this rule F, p, s, y, v are continuous at every switch and each switch variable crosses zero with
 //! a nonzero rate, so there is no chattering.
 
-use crate::params::{Params, PhaseRule};
+use crate::params::{Params, PhaseRule, Soil, UnloadingLaw};
+use crate::strip::{Rolling, Strip};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-pub const N: usize = 10;
+pub const N: usize = 11;
 pub type Mat = SMatrix<f64, N, N>;
 pub type Vecn = SVector<f64, N>;
 
@@ -44,6 +45,9 @@ pub const P: usize = 6;
 pub const COS: usize = 7;
 pub const SIN: usize = 8;
 pub const ONE: usize = 9;
+/// The mount-force input (coupled mode), a state with zero rate: the matrices do not depend on it, so
+/// their exponentials are reused from step to step.
+pub const MF: usize = 10;
 
 /// Drum-soil interaction phase (integer output `phase`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -77,6 +81,9 @@ pub struct Cycle {
     /// Lowest and highest drum elevation y_d in the cycle (located turning points), m.
     pub y_min: f64,
     pub y_max: f64,
+    /// Soil force at the lowest and highest drum position of the cycle, N (for k_b).
+    pub f_at_min: f64,
+    pub f_at_max: f64,
     /// Time in contact, s.
     pub contact_time: f64,
     /// Plastic deformation added in this cycle, m.
@@ -93,7 +100,7 @@ pub struct Cycle {
 
 impl Cycle {
     fn new() -> Self {
-        Cycle { t_end: 0.0, peak_force: 0.0, liftoffs: 0, landings: 0, switches: 0, y_min: f64::INFINITY, y_max: f64::NEG_INFINITY, contact_time: 0.0, dp: 0.0, max_depth: f64::NEG_INFINITY, residual: None }
+        Cycle { t_end: 0.0, peak_force: 0.0, liftoffs: 0, landings: 0, switches: 0, y_min: f64::INFINITY, y_max: f64::NEG_INFINITY, f_at_min: 0.0, f_at_max: 0.0, contact_time: 0.0, dp: 0.0, max_depth: f64::NEG_INFINITY, residual: None }
     }
 }
 
@@ -133,13 +140,54 @@ pub struct Engine {
     /// relative to it keep a coupled vehicle model from sinking with the stationary 1-D soil (fmu.rs).
     pub ground: f64,
     pub ground_rate: f64,
+    /// Depth of the initial static equilibrium below the initial soil surface: the datum of y_d, m.
+    pub datum: f64,
+    /// Rolling drum: the soil strip (None: the stationary soil column of the thesis), the travel speed held
+    /// over the step (m/s, signed), the contact-patch half-length a (m), the plastic set D of the soil
+    /// entering the patch (m, held over a cycle), and the patch soil that the next loading takes on.
+    pub strip: Option<Strip>,
+    pub speed: f64,
+    /// Drum acceleration sampled at `samples_per_cycle` fixed vibrator phases over the last two cycles
+    /// (the compaction-meter values, crate::ccc), and the values of the last completed cycle.
+    pub acc_samples: Vec<f64>,
+    pub ccc: crate::ccc::Ccc,
+    /// Rolling: passes begun (a pass ends when the travel direction reverses).
+    pub pass: u32,
+    /// Sign of the last nonzero travel speed (0 before the first).
+    pub direction: f64,
+    pub half_patch: f64,
+    pub entering: f64,
+    next_soil: Option<Soil>,
     cycle_start_t: f64,
     pub cycles: Vec<Cycle>,
     pub n_cycles: u64,
     /// Number of located phase switches (diagnostics).
     pub n_switches: u64,
+    /// Matrices and exponentials reused while nothing they depend on changes (`version` counts the
+    /// changes); not part of the state: an instance restored without them recomputes the same numbers.
+    #[serde(skip)]
+    cache: MatCache,
+    #[serde(skip)]
+    version: u64,
     /// When Some, every switch is appended (tests and diagnostics).
     pub log: Option<Vec<Switch>>,
+}
+
+#[derive(Debug, Clone, Default)]
+struct MatCache {
+    version: u64,
+    entries: [Option<Box<CacheEntry>>; 3],
+}
+
+#[derive(Debug, Clone)]
+struct CacheEntry {
+    a: Mat,
+    h_s: f64,
+    phi_hs: Mat,
+    /// Other sub-step lengths met lately and their propagators, most recent first (a constant
+    /// communication step cut by the phase grid repeats a few lengths).
+    last: Vec<(f64, Mat)>,
+    events: Vec<(EvKind, Vecn, f64)>,
 }
 
 /// A located phase switch.
@@ -182,12 +230,54 @@ impl Engine {
             p_load_start: x[P],
             ground: 0.0,
             ground_rate: 0.0,
+            datum: params.delta_stat(),
+            strip: None,
+            speed: 0.0,
+            pass: 0,
+            direction: 0.0,
+            acc_samples: Vec::new(),
+            ccc: crate::ccc::Ccc::default(),
+            half_patch: 0.0,
+            entering: 0.0,
+            next_soil: None,
             cycle_start_t: t0,
             cycles: Vec::new(),
             n_cycles: 0,
             n_switches: 0,
+            cache: MatCache::default(),
+            version: 1,
             log: None,
         })
+    }
+
+    /// A rolling drum at `speed` on a strip whose untouched soil is `params.soil` (so it must lie on the
+    /// compaction path: `kappa0` is its strain there). The rolling drum uses the continuous unloading law:
+    /// the plastic set a cell receives stays in it.
+    pub fn rolling(mut self, geo: Rolling, kappa0: f64, speed: f64) -> Result<Engine, String> {
+        geo.validate().map_err(|e| e.to_string())?;
+        check_speed(speed)?;
+        self.params.unloading = UnloadingLaw::Continuous;
+        self.params.rule = PhaseRule::PlasticFlow;
+        let strip = Strip::new(geo, 0.0, kappa0);
+        self.speed = 0.0;
+        self.set_speed(speed)?;
+        self.strip = Some(strip);
+        self.update_patch();
+        Ok(self)
+    }
+
+    /// Rolling: a = sqrt(2 R delta_stat) for the soil in effect, and D for the next cycle's travel.
+    fn update_patch(&mut self) {
+        self.version += 1;
+        if let Some(st) = &self.strip {
+            self.half_patch = (2.0 * st.geo.radius * self.params.delta_stat()).sqrt();
+            self.entering = st.entering(self.half_patch, self.speed / self.f_v);
+        }
+    }
+
+    /// Patch renewal rate r = |v| / (2 a), 1/s (0 for the stationary soil).
+    pub fn renewal(&self) -> f64 {
+        if self.strip.is_some() { self.speed.abs() / (2.0 * self.half_patch) } else { 0.0 }
     }
 
     fn omega(&self) -> f64 {
@@ -227,7 +317,7 @@ impl Engine {
                 }
             }
             Mode::Coupled => {
-                drum[ONE] += self.mount_force;
+                drum[MF] += 1.0;
             }
         }
         if phase != Phase::Hop {
@@ -237,9 +327,12 @@ impl Engine {
         for j in 0..N {
             a[(VD, j)] = drum[j] / m.m_d;
         }
+        // Rolling: fresh soil of plastic set D renews the patch at the rate r, P' gains -r (P - D); the plastic
+        // element flows by p_flow' = P' + r (P - D) (0 for the stationary soil).
+        let (r, d) = (self.renewal(), self.entering);
         match phase {
             Phase::Loading => {
-                // s' = (F - k_se s)/c_se ; p' = -v_d - s' ; F' = k_sp p'   (Eqs 2.21-2.23 in rate form)
+                // s' = (F - k_se s)/c_se ; P' = -v_d - s' ; F' = k_sp p_flow'   (Eqs 2.21-2.23 in rate form)
                 a[(S, F)] = 1.0 / so.c_se;
                 a[(S, S)] = -so.k_se / so.c_se;
                 a[(P, VD)] = -1.0;
@@ -248,18 +341,26 @@ impl Engine {
                 for j in 0..N {
                     a[(F, j)] = so.k_sp * a[(P, j)];
                 }
+                a[(F, P)] += so.k_sp * r;
+                a[(F, ONE)] -= so.k_sp * r * d;
             }
             Phase::Unloading => {
-                // p locked; s' = -v_d ; F = k_se s + c_se s'  =>  F' = -k_se v_d - c_se v_d'
+                // plastic element locked: P' = -r (P - D); s' = -v_d - P'; F = k_se s + c_se s'
+                // => F' = k_se s' + c_se (-v_d' + r P')
+                a[(P, P)] = -r;
+                a[(P, ONE)] = r * d;
                 a[(S, VD)] = -1.0;
+                a[(S, P)] = r;
+                a[(S, ONE)] = -r * d;
                 for j in 0..N {
-                    a[(F, j)] = -so.c_se * a[(VD, j)];
+                    a[(F, j)] = so.k_se * a[(S, j)] - so.c_se * a[(VD, j)] + so.c_se * r * a[(P, j)];
                 }
-                a[(F, VD)] -= so.k_se;
             }
             Phase::Hop => {
                 // Free elastic recovery of the soil: c_se s' + k_se s = 0; F = 0.
                 a[(S, S)] = -so.k_se / so.c_se;
+                a[(P, P)] = -r;
+                a[(P, ONE)] = r * d;
             }
         }
         // Vibrator: (cos phi)' = -w sin phi, (sin phi)' = w cos phi.
@@ -284,8 +385,8 @@ impl Engine {
         let v_floor = 1e-9 * rate / self.params.soil.k_star();
         match (phase, self.params.rule) {
             (Phase::Loading, PhaseRule::PlasticFlow) => {
-                // p' >= 0
-                ev.push((EvKind::Switch(Phase::Unloading), a.row(P).transpose(), 1e-9 * rate / so.k_sp));
+                // p_flow' = F'/k_sp >= 0
+                ev.push((EvKind::Switch(Phase::Unloading), a.row(F).transpose() / so.k_sp, 1e-9 * rate / so.k_sp));
             }
             (Phase::Unloading, PhaseRule::PlasticFlow) => {
                 ev.push((EvKind::Switch(Phase::Hop), f, 1e-9 * wgt));
@@ -307,8 +408,8 @@ impl Engine {
                 g[YD] = 1.0;
                 g[P] = 1.0;
                 g[S] = 1.0;
-                g[ONE] = -self.params.delta_stat();
-                ev.push((EvKind::Switch(Phase::Loading), g, 1e-9 * self.params.delta_stat()));
+                g[ONE] = -self.datum;
+                ev.push((EvKind::Switch(Phase::Loading), g, 1e-9 * self.datum));
             }
         }
         let mut v = Vecn::zeros();
@@ -323,14 +424,35 @@ impl Engine {
         if !mount_force.is_finite() || mount_force.abs() > 1.0e8 {
             return Err(format!("mount.force = {mount_force} N is outside the allowed range [-1e8, 1e8] N"));
         }
+        if f_v != self.f_v {
+            self.version += 1;
+        }
         self.f_v = f_v;
         self.mount_force = mount_force;
+        self.x[MF] = if self.mode == Mode::Coupled { mount_force } else { 0.0 };
+        Ok(())
+    }
+
+    /// Rolling: the travel speed held over the next step, m/s (signed: forward positive).
+    pub fn set_speed(&mut self, speed: f64) -> Result<(), String> {
+        check_speed(speed)?;
+        if speed != 0.0 && speed.signum() != self.direction {
+            self.pass += 1;
+            self.direction = speed.signum();
+        }
+        if speed != self.speed {
+            self.version += 1;
+        }
+        self.speed = speed;
         Ok(())
     }
 
     /// Drum acceleration, m/s^2 (from the current phase's equation, so it includes the soil force).
     pub fn accel(&self) -> f64 {
-        let a = self.matrix(self.phase);
+        self.accel_with(&self.matrix(self.phase))
+    }
+
+    fn accel_with(&self, a: &Mat) -> f64 {
         (a.row(VD) * self.x)[0]
     }
 
@@ -346,12 +468,17 @@ impl Engine {
 
     /// Drum depth below the initial soil surface, m.
     pub fn depth(&self) -> f64 {
-        self.params.delta_stat() - self.x[YD]
+        self.datum - self.x[YD]
     }
 
     /// Soil deflection with the plastic set of earlier impacts removed (see [`Cycle::max_depth`]), m.
+    /// With the anchored law (Eq 2.39) nothing accumulates: the deflection is the depth itself.
     pub fn deflection_of(&self, x: &Vecn) -> f64 {
-        self.params.delta_stat() - x[YD] - (self.p_load_start - self.p_stat())
+        let set = match self.params.unloading {
+            UnloadingLaw::Continuous => self.p_load_start - self.p_stat(),
+            UnloadingLaw::Anchored => 0.0,
+        };
+        self.datum - x[YD] - set
     }
 
     pub fn deflection(&self) -> f64 {
@@ -366,21 +493,23 @@ impl Engine {
         if x[F] > self.current.peak_force {
             self.current.peak_force = x[F];
         }
-        self.current.y_min = self.current.y_min.min(x[YD]);
-        self.current.y_max = self.current.y_max.max(x[YD]);
+        if x[YD] < self.current.y_min {
+            self.current.y_min = x[YD];
+            self.current.f_at_min = x[F];
+        }
+        if x[YD] > self.current.y_max {
+            self.current.y_max = x[YD];
+            self.current.f_at_max = x[F];
+        }
     }
 
-    /// Advances by `h` with the inputs held. Errors name the cause; the state is then unchanged.
+    /// Advances by `h` with the inputs held. Errors name the cause; after an error inside the step the
+    /// state is where it occurred (the FMU then reports fmi2Error: the instance cannot continue).
     pub fn advance(&mut self, h: f64) -> Result<(), String> {
         if !(h.is_finite() && h > 0.0) {
             return Err(format!("step size {h} s must be a positive finite number"));
         }
-        let backup = self.clone();
-        let r = self.advance_inner(h);
-        if r.is_err() {
-            *self = backup;
-        }
-        r
+        self.advance_inner(h)
     }
 
     /// As [`Engine::advance`] but leaves the state where an error occurred (diagnostics).
@@ -395,33 +524,55 @@ impl Engine {
         let period = 1.0 / self.f_v;
         let h_s = period / self.params.numerics.samples_per_cycle;
         let tol = self.params.numerics.event_tolerance * period;
-        let mut mats: [Option<(Mat, Mat)>; 3] = [None, None, None]; // (A, exp(A h_s)) per phase
         let mut zero_switches = 0u32;
         while t_end - self.t > 1e-12 * period {
             // Vibrator states from the integrated phase (no drift).
             self.x[COS] = self.phi.cos();
             self.x[SIN] = self.phi.sin();
             self.x[ONE] = 1.0;
-            let to_boundary = (2.0 * PI - self.phi) / w;
+            self.x[MF] = if self.mode == Mode::Coupled { self.mount_force } else { 0.0 };
+            // Sub-steps end on a fixed grid of vibrator phases, where the drum acceleration is sampled for
+            // the compaction-meter values: independent of the communication step.
+            let grid = 2.0 * PI / crate::ccc::SAMPLES as f64;
+            let next_phi = (((self.phi / grid) * (1.0 + 1e-12)).floor() + 1.0) * grid;
+            let to_boundary = (next_phi.min(2.0 * PI) - self.phi) / w;
             let mut dt = h_s.min(t_end - self.t);
             let mut at_boundary = false;
             if to_boundary <= dt * (1.0 + 1e-12) {
                 dt = to_boundary;
                 at_boundary = true;
             }
-            let k = self.phase as usize - 1;
-            if mats[k].is_none() {
-                let a = self.matrix(self.phase);
-                mats[k] = Some((a, (a * h_s).exp()));
+            if self.cache.version != self.version {
+                self.cache = MatCache { version: self.version, entries: Default::default() };
             }
-            let (a, phi_hs) = mats[k].unwrap();
-            let prop = |tau: f64| -> Mat { if (tau - h_s).abs() <= 1e-15 * h_s { phi_hs } else { (a * tau).exp() } };
+            let k = self.phase as usize - 1;
+            if self.cache.entries[k].as_ref().is_none_or(|e| e.h_s != h_s) {
+                let a = self.matrix(self.phase);
+                let events = self.events(self.phase, &a);
+                self.cache.entries[k] = Some(Box::new(CacheEntry { a, h_s, phi_hs: (a * h_s).exp(), last: Vec::with_capacity(4), events }));
+            }
+            // The entry leaves the cache for the sub-step (a pointer move) and goes back at its end.
+            let mut ent = self.cache.entries[k].take().expect("filled above");
+            let phi_dt = if (dt - h_s).abs() <= 1e-15 * h_s {
+                ent.phi_hs
+            } else if let Some(i) = ent.last.iter().position(|(l, _)| *l == dt) {
+                let hit = ent.last.remove(i);
+                ent.last.insert(0, hit);
+                hit.1
+            } else {
+                let m = (ent.a * dt).exp();
+                ent.last.truncate(3);
+                ent.last.insert(0, (dt, m));
+                m
+            };
+            let (a, phi_hs) = (&ent.a, &ent.phi_hs);
+            let prop = |tau: f64| -> Mat { if (tau - h_s).abs() <= 1e-15 * h_s { *phi_hs } else { (a * tau).exp() } };
+            let events = &ent.events;
             let x0 = self.x;
-            let x1 = prop(dt) * x0;
-            let events = self.events(self.phase, &a);
+            let x1 = phi_dt * x0;
             // Earliest switch in (0, dt].
             let mut first: Option<(f64, Phase)> = None;
-            for (kind, c, floor) in &events {
+            for (kind, c, floor) in events.iter() {
                 if let EvKind::Switch(to) = kind {
                     let g = |tau: f64| (c.transpose() * (prop(tau) * x0))[0];
                     let g1 = c.dot(&x1);
@@ -457,6 +608,7 @@ impl Engine {
                 let xe = prop(tt) * x0;
                 self.record_point(&xe);
             }
+            self.cache.entries[k] = Some(ent);
             // Accept the sub-step up to tau.
             if self.phase != Phase::Hop {
                 self.current.contact_time += tau;
@@ -464,6 +616,9 @@ impl Engine {
             self.x = xt;
             self.t += tau;
             self.ground += self.ground_rate * tau;
+            if let Some(st) = self.strip.as_mut() {
+                st.x += self.speed * tau;
+            }
             self.phi += w * tau;
             self.record_point(&xt);
             if let Some(to) = next {
@@ -475,8 +630,13 @@ impl Engine {
                     ));
                 }
                 self.switch(to);
+                // A switch may move F (the anchored law jumps at loading-to-unloading): record the new value.
+                let x = self.x;
+                self.record_point(&x);
             } else if at_boundary {
-                self.phi = 2.0 * PI;
+                self.phi = next_phi.min(2.0 * PI);
+                let a = self.accel_with(&self.matrix(self.phase));
+                self.acc_samples.push(a);
             }
             if self.phi >= 2.0 * PI * (1.0 - 1e-13) {
                 self.phi = (self.phi - 2.0 * PI).max(0.0);
@@ -502,14 +662,28 @@ impl Engine {
             // End of an unloading: the section 5.3 residual-depth measure.
             self.current.residual = Some(self.deflection_of(&self.x) - self.x[F] / so.k_se);
         }
+        let anchored = self.params.unloading == UnloadingLaw::Anchored;
         match to {
             Phase::Unloading => {
                 if from == Phase::Hop {
-                    self.x[P] = self.params.delta_stat() - self.x[YD] - self.x[S];
+                    self.x[P] = self.datum - self.x[YD] - self.x[S];
                     self.current.landings += 1;
                 }
-                // F = k_se s + c_se s' with s' = -v_d (continuous: at p' = 0 this equals the loading force)
-                self.x[F] = so.k_se * self.x[S] - so.c_se * self.x[VD];
+                if anchored && from == Phase::Loading {
+                    // Eq 2.39: the elastic spring from the static equilibrium, p back at its static share.
+                    self.x[P] = self.p_stat();
+                    self.x[S] = self.depth() - self.x[P];
+                }
+                // F = k_se s + c_se s' with s' = -v_d + r (P - D) (continuous: at p_flow' = 0 this equals the
+                // loading force)
+                self.x[F] = so.k_se * self.x[S] - so.c_se * self.x[VD] + so.c_se * self.renewal() * (self.x[P] - self.entering);
+                if from == Phase::Loading
+                    && let Some(st) = self.strip.as_mut()
+                {
+                    // End of the plastic flow: the cells under the patch keep the drum's plastic surface.
+                    let regime = crate::regime::classify(&self.cycles, self.params.f_cent(self.f_v), 1.0 / self.f_v) as u8;
+                    st.press(self.half_patch, self.x[P], regime);
+                }
             }
             Phase::Hop => {
                 self.x[F] = 0.0;
@@ -519,10 +693,21 @@ impl Engine {
                 if from == Phase::Hop {
                     // Landing: the soil surface is where the drum is (removes the located-root offset).
                     self.x[F] = 0.0;
-                    self.x[P] = self.params.delta_stat() - self.x[YD] - self.x[S];
+                    self.x[P] = self.datum - self.x[YD] - self.x[S];
                     self.current.landings += 1;
                 }
+                if anchored {
+                    // Eq 2.32 carries z_d, z_d', z_d'' (so F) on continuously; Eq 2.21 anchors the plastic
+                    // spring at the initial surface: F_sTot = k_sp p, the rest of the depth is elastic.
+                    self.x[P] = self.x[F] / so.k_sp;
+                    self.x[S] = self.depth() - self.x[P];
+                }
                 self.p_load_start = self.x[P];
+                if let Some(soil) = self.next_soil.take() {
+                    // In loading F, s and P are independent states: the soil of the patch changes without a jump.
+                    self.params.soil = soil;
+                    self.update_patch();
+                }
             }
         }
         self.phase = to;
@@ -544,6 +729,11 @@ impl Engine {
             self.ground_rate = (target - self.ground) / dur;
         }
         self.cycle_start_t = self.t;
+        let spc = crate::ccc::SAMPLES;
+        if self.acc_samples.len() > 2 * spc {
+            self.acc_samples.drain(..self.acc_samples.len() - 2 * spc);
+        }
+        self.ccc = crate::ccc::Ccc::of(&self.acc_samples, spc, &c, self.cycles.last());
         if self.cycles.len() == MAX_CYCLES {
             self.cycles.remove(0);
         }
@@ -551,9 +741,23 @@ impl Engine {
         self.n_cycles += 1;
         self.p_cycle_start = self.x[P];
         self.current = Cycle::new();
+        if let Some(st) = self.strip.as_mut() {
+            st.keep_window();
+            let patch = st.patch(self.half_patch);
+            self.next_soil = Some(st.geo.path.soil(patch.kappa, self.params.soil.c_se));
+            self.entering = st.entering(self.half_patch, self.speed / self.f_v);
+            self.version += 1;
+        }
         let x = self.x;
         self.record_point(&x);
     }
+}
+
+fn check_speed(v: f64) -> Result<(), String> {
+    if !(v.is_finite() && v.abs() <= 5.0) {
+        return Err(format!("travel.speed = {v} m/s is outside the allowed range [-5, 5] m/s"));
+    }
+    Ok(())
 }
 
 fn check_fv(f_v: f64) -> Result<(), String> {
