@@ -6,8 +6,8 @@
 //! declaration with, and the modelDescription.xml is read by the harness's parser.
 
 use fmi_sys::fmi2::*;
-use harness::fmu::description::{ModelDescription, Unknown};
-use harness::fmu::{Causality, VarType};
+use cosim::fmu::description::{ModelDescription, Unknown};
+use cosim::fmu::{Causality, VarType};
 use interop_tests::{RawFmu, SHIPPED_FMUS, c, take_messages};
 use std::ptr::null_mut;
 
