@@ -152,8 +152,16 @@ impl ModelDescription {
     }
 }
 
-/// Element attributes as owned strings.
-type Attrs = HashMap<String, String>;
+/// Element attributes as owned strings: a handful per element, so a list (no hashing, one
+/// allocation) rather than a map.
+#[derive(Default)]
+struct Attrs(Vec<(String, String)>);
+
+impl Attrs {
+    fn get(&self, key: &str) -> Option<&String> {
+        self.0.iter().find(|(k, _)| k == key).map(|(_, v)| v)
+    }
+}
 
 #[derive(Default)]
 struct RawVariable {
@@ -170,6 +178,8 @@ struct Raw {
     default_experiment: Option<Attrs>,
     /// SimpleType name -> (type, attributes of the type element)
     simple_types: HashMap<String, (VarType, Attrs)>,
+    /// Enumeration SimpleType name -> its item values.
+    enumeration_items: HashMap<String, Vec<i64>>,
     variables: Vec<RawVariable>,
     outputs: Option<Vec<(Attrs, usize)>>,
     derivatives: Vec<(Attrs, usize)>,
@@ -178,12 +188,12 @@ struct Raw {
 }
 
 fn attrs_of(e: &BytesStart, line: usize) -> std::result::Result<Attrs, String> {
-    let mut out = Attrs::new();
+    let mut out = Attrs::default();
     for a in e.attributes() {
         let a = a.map_err(|e| format!("malformed attribute near line {line}: {e}"))?;
         let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
         let value = a.unescape_value().map_err(|e| format!("malformed attribute '{key}' near line {line}: {e}"))?.into_owned();
-        out.insert(key, value);
+        out.0.push((key, value));
     }
     Ok(out)
 }
@@ -206,10 +216,24 @@ fn read_raw(xml: &str) -> std::result::Result<Raw, String> {
     let mut raw = Raw::default();
     let mut stack: Vec<String> = Vec::new();
     let mut simple_type_name: Option<String> = None;
-    let line_at = |pos: u64| xml.as_bytes()[..(pos as usize).min(xml.len())].iter().filter(|&&b| b == b'\n').count() + 1;
+    // Line numbers for messages, counted from the previous position on (positions only grow), so
+    // the whole file is scanned once: counting from the start per element was quadratic.
+    let (mut counted_to, mut counted_line) = (0usize, 1usize);
+    let mut line_at = |pos: u64| {
+        let pos = (pos as usize).min(xml.len());
+        if pos < counted_to {
+            (counted_to, counted_line) = (0, 1);
+        }
+        counted_line += xml.as_bytes()[counted_to..pos].iter().filter(|&&b| b == b'\n').count();
+        counted_to = pos;
+        counted_line
+    };
     loop {
         let pos = reader.buffer_position();
-        let event = reader.read_event().map_err(|e| format!("malformed XML near line {}: {e}", line_at(reader.error_position())))?;
+        let event = match reader.read_event() {
+            Ok(e) => e,
+            Err(e) => return Err(format!("malformed XML near line {}: {e}", line_at(reader.error_position()))),
+        };
         let (e, empty) = match &event {
             Event::Start(e) => (e, false),
             Event::Empty(e) => (e, true),
@@ -235,6 +259,12 @@ fn read_raw(xml: &str) -> std::result::Result<Raw, String> {
             (Some("fmiModelDescription"), "DefaultExperiment") => raw.default_experiment = Some(attrs),
             (Some("LogCategories"), "Category") => raw.log_categories.extend(attrs.get("name").cloned()),
             (Some("TypeDefinitions"), "SimpleType") => simple_type_name = attrs.get("name").cloned(),
+            (Some("Enumeration"), "Item") => {
+                if let (Some(name), Some(v)) = (&simple_type_name, attrs.get("value")) {
+                    let v = v.trim().parse::<i64>().map_err(|_| format!("line {line}: enumeration '{name}': item value=\"{v}\" is not an integer"))?;
+                    raw.enumeration_items.entry(name.clone()).or_default().push(v);
+                }
+            }
             (Some("SimpleType"), t) => {
                 if let (Some(name), Some(ty)) = (&simple_type_name, var_type(t)) {
                     raw.simple_types.insert(name.clone(), (ty, attrs));
@@ -394,7 +424,7 @@ fn build(raw: Raw) -> std::result::Result<ModelDescription, String> {
             None => None,
             Some(s) => Some(Initial::parse(s).ok_or_else(|| format!("{what}: initial=\"{s}\" is not exact, approx or calculated"))?),
         };
-        let (ty, tattrs) = rv.ty.clone().ok_or_else(|| format!("{what} has no type element (Real, Integer, Boolean, String or Enumeration)"))?;
+        let (ty, tattrs) = rv.ty.as_ref().map(|(t, a)| (*t, a)).ok_or_else(|| format!("{what} has no type element (Real, Integer, Boolean, String or Enumeration)"))?;
         let declared_type = tattrs.get("declaredType").cloned();
         let declared = declared_type.as_ref().and_then(|d| raw.simple_types.get(d));
         if let Some(d) = &declared_type
@@ -407,8 +437,10 @@ fn build(raw: Raw) -> std::result::Result<ModelDescription, String> {
         let num = |key: &str| -> std::result::Result<Option<f64>, String> {
             inherited(key).map(|s| s.trim().parse::<f64>().map_err(|_| format!("{what}: {key}=\"{s}\" is not a number"))).transpose()
         };
-        let min = num("min")?;
-        let max = num("max")?;
+        // An enumeration's range defaults to its type's items (FMI 2.0 section 2.2.3).
+        let items = declared_type.as_ref().and_then(|d| raw.enumeration_items.get(d)).filter(|_| ty == VarType::Enumeration);
+        let min = num("min")?.or_else(|| items.and_then(|i| i.iter().min()).map(|&v| v as f64));
+        let max = num("max")?.or_else(|| items.and_then(|i| i.iter().max()).map(|&v| v as f64));
         let start = tattrs.get("start").cloned();
         if ty == VarType::Real && variability == Variability::Discrete && causality != Causality::Parameter {
             // Allowed by FMI 2.0; nothing to check.
