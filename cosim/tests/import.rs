@@ -141,11 +141,11 @@ fn archive_entries_that_leave_the_directory_are_refused() {
     assert!(e.contains("absolute path"), "{e}");
     let p = zip_file("link.fmu", &[("modelDescription.xml", b"<x/>")], &[("resources/passwd", "../../etc/passwd")]);
     let e = Fmu::load(&p).err().unwrap().to_string();
-    assert!(e.contains("link to '../../etc/passwd'") && e.contains("leaves the FMU directory"), "{e}");
-    // A link that stays inside is fine (the archive then fails later for its XML, not the link).
+    assert!(e.contains("refusing entry 'resources/passwd'") && e.contains("symbolic link"), "{e}");
+    // Links that stay inside too (an FMU needs none; see hostile_archives.rs for chains).
     let p = zip_file("innerlink.fmu", &[("modelDescription.xml", b"<x/>"), ("resources/a.txt", b"a")], &[("resources/b.txt", "a.txt")]);
     let e = Fmu::load(&p).err().unwrap().to_string();
-    assert!(e.contains("root element is <x>"), "{e}");
+    assert!(e.contains("refusing entry 'resources/b.txt'"), "{e}");
 }
 
 #[test]

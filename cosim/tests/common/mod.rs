@@ -140,3 +140,50 @@ pub fn project_fmu(name: &str) -> PathBuf {
     assert!(p.is_file(), "{} is missing: build the FMUs first with `cargo xtask fmu`", p.display());
     p
 }
+
+/// One entry of a hand-made archive: entries are written in the order given.
+pub enum Entry<'a> {
+    File(&'a str, &'a [u8]),
+    Link(&'a str, &'a str),
+    Dir(&'a str),
+}
+
+/// A zip archive (in the scratch directory) with `entries` in order, files compressed with
+/// `method`; returns its path.
+pub fn zip_entries(name: &str, entries: &[Entry], method: zip::CompressionMethod) -> PathBuf {
+    let path = scratch().join(name);
+    let mut z = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+    let opts = zip::write::SimpleFileOptions::default().compression_method(method).large_file(false);
+    for e in entries {
+        match e {
+            Entry::File(n, content) => {
+                z.start_file(*n, opts).unwrap();
+                z.write_all(content).unwrap();
+            }
+            Entry::Link(n, target) => z.add_symlink(*n, *target, opts).unwrap(),
+            Entry::Dir(n) => z.add_directory(*n, opts).unwrap(),
+        }
+    }
+    z.finish().unwrap();
+    path
+}
+
+/// A model description with `n` parameters p1..pn (value references 1..n), one per line, so
+/// variable k is on line 4 + k; `last` replaces the last variable's line.
+pub fn many_variables_xml(n: usize, last: Option<&str>) -> String {
+    let mut s = String::with_capacity(120 * n + 300);
+    s.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"Many\" guid=\"{many}\">\n");
+    s.push_str("  <CoSimulation modelIdentifier=\"Many\"/>\n  <ModelVariables>\n");
+    for k in 1..=n {
+        match last {
+            Some(line) if k == n => s.push_str(line),
+            _ => s.push_str(&format!(
+                "    <ScalarVariable name=\"block{}.p{k}\" valueReference=\"{k}\" causality=\"parameter\" variability=\"fixed\"><Real start=\"{k}.5\" unit=\"m\"/></ScalarVariable>",
+                k % 100
+            )),
+        }
+        s.push('\n');
+    }
+    s.push_str("  </ModelVariables>\n  <ModelStructure/>\n</fmiModelDescription>\n");
+    s
+}
