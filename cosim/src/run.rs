@@ -15,20 +15,14 @@ pub struct Outcome {
 
 /// Runs `system`; writes the CSV and summary where the system file (or `out_dir`) says.
 pub fn run(system: &System, out_dir: Option<&Path>, progress: bool, write: bool) -> Result<Outcome> {
+    // Before the run: outputs that would replace an input are refused.
+    let files = if write { Some(system.output_files(out_dir)?) } else { None };
     let mut master = Master::new(system)?;
     for w in &master.warnings {
         eprintln!("warning: {w}");
     }
     let recording = master.run(&RunOptions { progress })?;
     let stem = system.file.file_stem().map_or("system".to_string(), |s| s.to_string_lossy().into_owned());
-    let place = |given: &Option<PathBuf>, default: String| -> PathBuf {
-        match (out_dir, given) {
-            (Some(d), Some(g)) => d.join(g.file_name().unwrap_or(g.as_os_str())),
-            (Some(d), None) => d.join(default),
-            (None, Some(g)) => system.output_path(g),
-            (None, None) => PathBuf::from(default),
-        }
-    };
     let from = system.output.statistics_from.unwrap_or(system.experiment.start);
     let e = &system.experiment;
     let summary = Summary {
@@ -53,10 +47,8 @@ pub fn run(system: &System, out_dir: Option<&Path>, progress: bool, write: bool)
         summary.evaluation.insert(spec.variable.clone(), figures);
     }
     let (mut csv, mut summary_file) = (None, None);
-    if write {
-        let c = place(&system.output.csv, format!("{stem}.csv"));
+    if let Some((c, s)) = files {
         recording.write_csv(&c)?;
-        let s = place(&system.output.summary, format!("{stem}-summary.toml"));
         summary.write(&s)?;
         csv = Some(c);
         summary_file = Some(s);

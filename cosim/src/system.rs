@@ -33,7 +33,7 @@ use crate::error::{Error, Result};
 use crate::fmu::{Causality, ModelDescription, VarType, Variability};
 use crate::source::SignalSpec;
 use serde::Deserialize;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -234,6 +234,38 @@ impl System {
         if p.is_relative() { self.file.parent().unwrap_or(Path::new(".")).join(p) } else { p.to_path_buf() }
     }
 
+    /// Where a run writes its CSV and summary: in `out_dir` under the names the system file gives
+    /// (or `<stem>.csv`, `<stem>-summary.toml`), else where the system file says (relative to
+    /// it), else those default names in the current directory. Refuses outputs that are one file,
+    /// or that would replace the system file or an FMU of the system (compared as files: through
+    /// links, `..` and hard links).
+    pub fn output_files(&self, out_dir: Option<&Path>) -> Result<(PathBuf, PathBuf)> {
+        let stem = self.file.file_stem().map_or("system".to_string(), |s| s.to_string_lossy().into_owned());
+        let place = |given: &Option<PathBuf>, default: String| -> PathBuf {
+            match (out_dir, given) {
+                (Some(d), Some(g)) => d.join(g.file_name().unwrap_or(g.as_os_str())),
+                (Some(d), None) => d.join(default),
+                (None, Some(g)) => self.output_path(g),
+                (None, None) => PathBuf::from(default),
+            }
+        };
+        let csv = place(&self.output.csv, format!("{stem}.csv"));
+        let summary = place(&self.output.summary, format!("{stem}-summary.toml"));
+        if same_file(&csv, &summary) {
+            return Err(self.err(format!("the results CSV and the summary are the same file {}: give output.csv and output.summary different names", csv.display())));
+        }
+        let inputs = std::iter::once(("the system file".to_string(), &self.file))
+            .chain(self.instances.iter().map(|(n, spec)| (format!("the FMU of instance '{n}'"), &spec.fmu)));
+        for (what, input) in inputs {
+            for (key, out) in [("output.csv", &csv), ("output.summary", &summary)] {
+                if same_file(out, input) {
+                    return Err(self.err(format!("{key}: {} is {what} ({}); the run would overwrite it", out.display(), input.display())));
+                }
+            }
+        }
+        Ok((csv, summary))
+    }
+
     fn check_experiment(&self) -> Result<()> {
         let e = &self.experiment;
         let finite_pos = |v: f64| v.is_finite() && v > 0.0;
@@ -312,11 +344,18 @@ impl System {
                     )));
                 }
                 let typed = typed_value(&value, v.ty).map_err(|why| self.err(format!("instance '{name}': parameter '{var}' ({}): {why}", v.ty.name())))?;
-                if let Value::Real(x) = typed
+                // Booleans and Strings have no range in FMI 2.0.
+                let number = match typed {
+                    Value::Real(x) => Some(x),
+                    Value::Integer(i) => Some(f64::from(i)),
+                    Value::Boolean(_) | Value::String(_) => None,
+                };
+                if let Some(x) = number
                     && (v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m))
                 {
                     return Err(self.err(format!(
-                        "instance '{name}': parameter '{var}' = {x} is outside its declared range [{}, {}]{}",
+                        "instance '{name}': parameter '{var}' ({}) = {x} is outside its declared range [{}, {}]{}",
+                        v.ty.name(),
                         v.min.map_or("-inf".into(), |m| m.to_string()),
                         v.max.map_or("+inf".into(), |m| m.to_string()),
                         v.unit.as_deref().map_or(String::new(), |u| format!(" {u}"))
@@ -362,6 +401,7 @@ impl System {
 
         let mut connections = Vec::new();
         let mut driven: BTreeMap<(usize, usize), String> = BTreeMap::new();
+        let mut driven_vr: HashMap<(usize, VarType, u32), (String, String)> = HashMap::new();
         for c in &self.connections {
             let label = format!("{} -> {}", c.from, c.to);
             let from = find(&c.from, "connection source")?;
@@ -405,6 +445,16 @@ impl System {
             }
             if let Some(prev) = driven.insert((ti, tv), label.clone()) {
                 return Err(self.err(format!("input '{}' is driven by two connections: {prev} and {label}", c.to)));
+            }
+            // Two inputs with one value reference are one variable: the second set would
+            // overwrite the first connection's value.
+            let vr = descriptions[ti].variables[tv].value_reference;
+            if let Some((other, prev)) = driven_vr.insert((ti, tty, vr), (c.to.clone(), label.clone())) {
+                return Err(self.err(format!(
+                    "inputs '{other}' and '{}' share value reference {vr} (they are aliases of one {} variable) and are driven by two connections: {prev} and {label}",
+                    c.to,
+                    tty.name()
+                )));
             }
             if parameters[ti].iter().any(|(v, _)| *v == tv) {
                 warnings.push(format!("'{}' is both set as a parameter and connected; the connection wins after initialisation", c.to));
@@ -487,6 +537,26 @@ fn upstream_first(n: usize, connections: &[Connection]) -> Vec<usize> {
         order.push(next);
     }
     order
+}
+
+/// Whether two paths name one file: the same existing file (device and inode, so links and
+/// hard links count), or, if either does not exist yet, the same canonical path.
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+        return x.dev() == y.dev() && x.ino() == y.ino();
+    }
+    // A file not yet written: its directory canonical, then its name.
+    let canonical = |p: &Path| {
+        std::fs::canonicalize(p).ok().or_else(|| {
+            let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            Some(std::fs::canonicalize(dir).ok()?.join(p.file_name()?))
+        })
+    };
+    match (canonical(a), canonical(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => std::path::absolute(a).ok() == std::path::absolute(b).ok(),
+    }
 }
 
 /// `a = { b = 1 }` and `"a.b" = 1` both name the variable `a.b`.
