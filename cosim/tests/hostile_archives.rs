@@ -208,7 +208,7 @@ fn sizes_declared_beyond_the_total_are_refused_before_writing() {
     // Three entries that each declare 1 GiB (each under a per-entry limit, 3 GiB together), from
     // 1.1 MB stored each (a ratio under 1000:1).
     let names = ["resources/a", "resources/b", "resources/c"];
-    let content: Vec<u8> = (0..1_100_000u32).map(|i| (i * 7919 >> 3) as u8).collect();
+    let content: Vec<u8> = (0..1_100_000u32).map(|i| ((i * 7919) >> 3) as u8).collect();
     let entries: Vec<Entry> = names.iter().map(|n| Entry::File(n, &content)).collect();
     let fmu = zip_entries("declared.fmu", &entries, Stored);
     for n in names {
@@ -234,7 +234,7 @@ fn a_bomb_with_lying_headers_stops_at_the_limit_while_streaming() {
     let e = archive::unpack_into(&fmu, &root, &limits).unwrap_err().to_string();
     assert!(e.contains("entry 'resources/c' inflates past the 20971520 bytes (20.000 MiB) allowed for the whole archive"), "{e}");
     let written = bytes_under(&root);
-    assert!(written <= 20 << 20 && written >= 16 << 20, "{written} bytes written");
+    assert!((16 << 20..=20 << 20).contains(&written), "{written} bytes written");
     // The ratio is checked while streaming too: 8 MiB from about 8 KiB.
     let root = nested_root("liar-ratio");
     let e = archive::unpack_into(&fmu, &root, &Limits { ratio: 100, ..Limits::default() }).unwrap_err().to_string();

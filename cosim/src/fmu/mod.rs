@@ -72,10 +72,10 @@ impl Fmu {
             Some(l) => l,
             None => {
                 let l = Arc::new(Self::load_uncached(path)?);
-                if let Some(k) = key {
-                    if !l.description.co_simulation.can_be_instantiated_only_once_per_process {
-                        cache::insert(k, &l);
-                    }
+                if let Some(k) = key
+                    && !l.description.co_simulation.can_be_instantiated_only_once_per_process
+                {
+                    cache::insert(k, &l);
                 }
                 l
             }
