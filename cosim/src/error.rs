@@ -33,6 +33,16 @@ pub enum Error {
 
     #[error("{0}")]
     Other(String),
+
+    /// The run stopped early at simulation time `time` (an FMU call failed, a value went
+    /// non-finite, a step was discarded): `instance` is the one to blame, if any, and `status`
+    /// the FMI status it returned, if it returned one.
+    #[error("at t = {time} s: {source}")]
+    Stopped { time: f64, instance: Option<String>, status: Option<String>, source: Box<Error> },
+
+    /// SIGINT or SIGTERM: the run stopped at the next communication point.
+    #[error("interrupted by {signal} at t = {time} s")]
+    Interrupted { signal: &'static str, time: f64 },
 }
 
 fn log_suffix(log: &[String]) -> String {

@@ -14,10 +14,12 @@
 //! [t_k, t_{k+1}] and a not-yet-stepped one is extrapolated from t_k.
 
 use crate::error::{Error, Result};
-use crate::fmu::{Fmu, Instance, ModelDescription, StepOutcome, VarType};
+use crate::fmu::{Fmu, ModelDescription, Slave, StepOutcome, VarType};
 use crate::record::Recording;
 use crate::source::Signal;
 use crate::system::{Algorithm, Endpoint, Resolved, System, Value};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicI32, AtomicU64, AtomicUsize, Ordering};
 
 /// The guard's window: mean squares are compared over consecutive windows of this many steps.
 const GUARD_WINDOW: usize = 10;
@@ -116,7 +118,7 @@ struct WritePlan {
 
 pub struct Master {
     names: Vec<String>,
-    instances: Vec<Instance>,
+    instances: Vec<Slave>,
     descriptions: Vec<ModelDescription>,
     signals: Vec<Signal>,
     /// The time the signals were last evaluated at.
@@ -146,14 +148,77 @@ pub struct Master {
     /// One recorded row, filled from the slots before it goes to the sink (sized once).
     row: Vec<f64>,
     record_every: usize,
-    /// Guarded Real slots that feed connections, with the label of a connection each feeds.
-    guarded: Vec<(usize, String)>,
+    /// Guarded Real slots that feed connections, with the label of a connection each feeds
+    /// and the instance whose output it is (None for a signal).
+    guarded: Vec<(usize, String, Option<usize>)>,
     /// The slots of `guarded`, for the per-step loop.
     guard_slots: Vec<usize>,
     guard_sum: Vec<f64>,
     guard: Vec<Growth>,
     pub warnings: Vec<String>,
     verbose: Vec<bool>,
+    /// Set (to the signal number) by a SIGINT/SIGTERM handler: stop at the next step.
+    interrupt: Option<&'static AtomicI32>,
+    /// What is being called, for a watchdog thread (`--timeout`).
+    watch: Option<Arc<CallWatch>>,
+}
+
+/// How a run that was not stopped by a fault ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum End {
+    /// At stop.
+    Complete,
+    /// An instance asked to end the run (fmi2Discard, then fmi2Terminated = true) on the step
+    /// from `time`, the last communication point.
+    Terminated { instance: String, time: f64 },
+}
+
+/// The FMU call in progress, published for a watchdog on another thread: `seq` is odd while a
+/// call is in progress and changes with every call, so a watchdog that sees the same odd value
+/// for longer than its timeout has found a call that does not return.
+#[derive(Debug, Default)]
+pub struct CallWatch {
+    seq: AtomicU64,
+    instance: AtomicUsize,
+    call: AtomicUsize,
+    time: AtomicU64,
+}
+
+/// The calls [`CallWatch`] names.
+const CALLS: [&str; 5] = [
+    "initialisation (fmi2SetupExperiment .. fmi2ExitInitializationMode)",
+    "fmi2DoStep",
+    "setting inputs (fmi2SetXXX)",
+    "reading outputs (fmi2GetXXX)",
+    "fmi2Terminate",
+];
+const INIT: usize = 0;
+const DO_STEP: usize = 1;
+const SET: usize = 2;
+const GET: usize = 3;
+const TERMINATE: usize = 4;
+
+impl CallWatch {
+    #[inline]
+    fn enter(&self, instance: usize, call: usize, t: f64) {
+        self.instance.store(instance, Ordering::Relaxed);
+        self.call.store(call, Ordering::Relaxed);
+        self.time.store(t.to_bits(), Ordering::Relaxed);
+        self.seq.fetch_add(1, Ordering::Release);
+    }
+
+    #[inline]
+    fn leave(&self) {
+        self.seq.fetch_add(1, Ordering::Release);
+    }
+
+    /// (sequence number, instance index, call, simulation time) when a call is in progress.
+    pub fn current(&self) -> Option<(u64, usize, &'static str, f64)> {
+        let seq = self.seq.load(Ordering::Acquire);
+        (seq % 2 == 1).then(|| {
+            (seq, self.instance.load(Ordering::Relaxed), CALLS[self.call.load(Ordering::Relaxed)], f64::from_bits(self.time.load(Ordering::Relaxed)))
+        })
+    }
 }
 
 /// Where recorded rows go: kept in memory ([`Recording`]), or streamed to disk / reduced on
@@ -179,11 +244,19 @@ pub struct RunOptions {
 impl Master {
     /// Loads every FMU of the system, resolves and checks all names, instantiates.
     pub fn new(system: &System) -> Result<Master> {
+        // An out-of-process FMU's binary is never loaded here: only its description is read.
         let mut fmus = Vec::new();
+        let mut descriptions = Vec::new();
         for spec in system.instances.values() {
-            fmus.push(Fmu::load(&spec.fmu)?);
+            if spec.out_of_process {
+                descriptions.push(crate::fmu::read_description(&spec.fmu)?.0);
+                fmus.push(None);
+            } else {
+                let f = Fmu::load(&spec.fmu)?;
+                descriptions.push(f.description.clone());
+                fmus.push(Some(f));
+            }
         }
-        let descriptions: Vec<ModelDescription> = fmus.iter().map(|f| f.description.clone()).collect();
         let mut signals = Vec::new();
         for (name, s) in system.signals.iter() {
             signals.push(Signal::new(s, name, system.experiment.start).map_err(|p| Error::System { file: system.file.clone(), problem: p })?);
@@ -199,10 +272,14 @@ impl Master {
         }
         let verbose: Vec<bool> = system.instances.values().map(|s| s.verbose).collect();
         let mut instances = Vec::new();
-        for ((name, fmu), v) in resolved.instance_names.iter().zip(&fmus).zip(&verbose) {
-            instances.push(fmu.instantiate(name, *v)?);
+        for (((name, fmu), v), spec) in resolved.instance_names.iter().zip(&fmus).zip(&verbose).zip(system.instances.values()) {
+            instances.push(match fmu {
+                Some(f) => Slave::Local(f.instantiate(name, *v)?),
+                None => Slave::Remote(Box::new(crate::fmu::proxy::Remote::spawn(&spec.fmu, name, *v)?)),
+            });
         }
         let e = &system.experiment;
+        check_step_divides(system)?;
         Self::build(
             resolved,
             instances,
@@ -223,7 +300,7 @@ impl Master {
     #[allow(clippy::too_many_arguments)]
     fn build(
         r: Resolved,
-        instances: Vec<Instance>,
+        instances: Vec<Slave>,
         descriptions: Vec<ModelDescription>,
         signals: Vec<Signal>,
         algorithm: Algorithm,
@@ -289,8 +366,12 @@ impl Master {
                         Endpoint::Signal { .. } => false,
                     };
                     w.real_ahead.push(ahead);
-                    if !guarded.iter().any(|(g, _)| *g == s) {
-                        guarded.push((s, c.label.clone()));
+                    if !guarded.iter().any(|(g, _, _)| *g == s) {
+                        let source = match c.from {
+                            Endpoint::Fmu { instance, .. } => Some(instance),
+                            Endpoint::Signal { .. } => None,
+                        };
+                        guarded.push((s, c.label.clone(), source));
                     }
                 }
                 VarType::Integer | VarType::Enumeration => {
@@ -354,20 +435,70 @@ impl Master {
             row: vec![0.0; recorded.len()],
             recorded,
             record_every,
-            guard_slots: guarded.iter().map(|(s, _)| *s).collect(),
+            guard_slots: guarded.iter().map(|(s, _, _)| *s).collect(),
             guarded,
             guard_sum: vec![0.0; ng],
             guard: vec![Growth::default(); ng],
             warnings,
             verbose,
+            interrupt: None,
+            watch: None,
         })
+    }
+
+    /// Stop at the next communication point once `flag` is non-zero (the signal number, set by
+    /// a SIGINT/SIGTERM handler); the run then ends with [`Error::Interrupted`].
+    pub fn set_interrupt(&mut self, flag: &'static AtomicI32) {
+        self.interrupt = Some(flag);
+    }
+
+    /// Publish every FMU call on `watch` (for a watchdog thread).
+    pub fn set_watch(&mut self, watch: Arc<CallWatch>) {
+        self.watch = Some(watch);
+    }
+
+    /// The directories the FMUs were unpacked into (for a watchdog that exits the process).
+    pub fn unpacked_dirs(&self) -> Vec<std::path::PathBuf> {
+        let mut dirs: Vec<_> = self.instances.iter().map(|i| i.unpacked_dir().to_path_buf()).collect();
+        dirs.dedup();
+        dirs
+    }
+
+    #[inline(always)]
+    fn enter(&self, instance: usize, call: usize, t: f64) {
+        if let Some(w) = &self.watch {
+            w.enter(instance, call, t);
+        }
+    }
+
+    #[inline(always)]
+    fn leave(&self) {
+        if let Some(w) = &self.watch {
+            w.leave();
+        }
     }
 
     pub fn instance_names(&self) -> &[String] {
         &self.names
     }
 
+    #[inline]
     fn read(&mut self, i: usize) -> Result<()> {
+        self.enter(i, GET, self.signal_time);
+        let r = self.read_values(i);
+        self.leave();
+        r
+    }
+
+    #[inline]
+    fn write(&mut self, i: usize) -> Result<()> {
+        self.enter(i, SET, self.signal_time);
+        let r = self.write_values(i);
+        self.leave();
+        r
+    }
+
+    fn read_values(&mut self, i: usize) -> Result<()> {
         let p = &mut self.reads[i];
         let inst = &mut self.instances[i];
         if !p.real_vrs.is_empty() {
@@ -400,7 +531,7 @@ impl Master {
         Ok(())
     }
 
-    fn write(&mut self, i: usize) -> Result<()> {
+    fn write_values(&mut self, i: usize) -> Result<()> {
         let w = &mut self.writes[i];
         let inst = &mut self.instances[i];
         if !w.real_vrs.is_empty() {
@@ -499,9 +630,11 @@ impl Master {
     /// values propagated (once per instance, so values pass along any chain), exit.
     fn initialize(&mut self) -> Result<()> {
         let stop = Some(self.stop);
+        // The watchdog names the first instance for the calls it cannot tell apart here.
+        self.enter(0, INIT, self.start);
         for (i, inst) in self.instances.iter_mut().enumerate() {
             if self.verbose[i] {
-                inst.set_debug_logging(true, &[])?;
+                inst.set_debug_logging(true)?;
             }
             inst.setup_experiment(self.tolerance, self.start, stop)?;
         }
@@ -509,6 +642,7 @@ impl Master {
         for inst in self.instances.iter_mut() {
             inst.enter_initialization_mode()?;
         }
+        self.leave();
         self.signal_der.iter_mut().for_each(|d| *d = f64::NAN);
         self.evaluate_signals(self.start);
         for _ in 0..self.instances.len().max(1) {
@@ -518,8 +652,10 @@ impl Master {
                 self.read(i)?;
             }
         }
-        for inst in self.instances.iter_mut() {
-            inst.exit_initialization_mode()?;
+        for i in 0..self.instances.len() {
+            self.enter(i, INIT, self.start);
+            self.instances[i].exit_initialization_mode()?;
+            self.leave();
         }
         for i in 0..self.instances.len() {
             self.read(i)?;
@@ -536,23 +672,36 @@ impl Master {
     /// recompute it every step (Ride.fmu did, BENCHMARKS.md "Regression"; it now compares the step
     /// to 1e-12 relative).
     #[inline]
-    fn step_instance(&mut self, i: usize, t: f64, t_next: f64) -> Result<()> {
-        match self.instances[i].do_step(t, t_next - t)? {
-            StepOutcome::Completed => Ok(()),
-            StepOutcome::Discarded => Err(self.discarded(i, t)),
+    fn step_instance(&mut self, i: usize, t: f64, t_next: f64) -> Result<Option<End>> {
+        self.enter(i, DO_STEP, t);
+        let r = self.instances[i].do_step(t, t_next - t);
+        self.leave();
+        match r? {
+            StepOutcome::Completed => Ok(None),
+            StepOutcome::Discarded => self.discarded(i, t),
         }
     }
 
+    /// fmi2Discard: the end the FMU asked for if fmi2GetBooleanStatus(fmi2Terminated) says
+    /// so (as FMPy does), else the run stops.
     #[cold]
     #[inline(never)]
-    fn discarded(&self, i: usize, t: f64) -> Error {
+    fn discarded(&mut self, i: usize, t: f64) -> Result<Option<End>> {
+        if self.instances[i].terminated() {
+            return Ok(Some(End::Terminated { instance: self.names[i].clone(), time: t }));
+        }
         let log = self.instances[i].recent_log();
-        Error::Simulation(format!(
-            "instance '{}' discarded the step from t = {t} s (fmi2Discard){}; try a smaller communication step than {} s",
-            self.names[i],
-            if log.is_empty() { String::new() } else { format!(": {}", log.join("; ")) },
-            self.step
-        ))
+        Err(Error::Stopped {
+            time: t,
+            instance: Some(self.names[i].clone()),
+            status: Some("fmi2Discard".into()),
+            source: Box::new(Error::Simulation(format!(
+                "instance '{}' discarded the step from t = {t} s (fmi2Discard, not terminated){}; try a smaller communication step than {} s",
+                self.names[i],
+                if log.is_empty() { String::new() } else { format!(": {}", log.join("; ")) },
+                self.step
+            ))),
+        })
     }
 
     /// Non-finite values and geometric growth on any connection stop the run.
@@ -565,13 +714,18 @@ impl Master {
             *sum += v * v;
         }
         if !finite {
-            let (s, label) = self.guarded.iter().find(|(s, _)| !self.values[*s].is_finite()).expect("a guarded value is not finite");
-            return Err(Error::Simulation(format!(
-                "the coupling diverged at t = {t} s: connection {label} carries {}; try a smaller communication step (e.g. {:e} s instead of {:e} s) or another algorithm/order",
-                self.values[*s],
-                self.step / 4.0,
-                self.step
-            )));
+            let (s, label, source) = self.guarded.iter().find(|(s, _, _)| !self.values[*s].is_finite()).expect("a guarded value is not finite");
+            return Err(Error::Stopped {
+                time: t,
+                instance: source.map(|i| self.names[i].clone()),
+                status: None,
+                source: Box::new(Error::Simulation(format!(
+                    "the coupling diverged at t = {t} s: connection {label} carries {}; try a smaller communication step (e.g. {:e} s instead of {:e} s) or another algorithm/order",
+                    self.values[*s],
+                    self.step / 4.0,
+                    self.step
+                ))),
+            });
         }
         if window_end {
             for g in 0..self.guarded.len() {
@@ -591,11 +745,32 @@ impl Master {
         Ok(())
     }
 
+    /// A row with a non-finite value is not recorded: the run stops, naming the variable.
     fn record_row<S: Sink + ?Sized>(&mut self, sink: &mut S, t: f64) -> Result<()> {
+        let mut finite = true;
         for (j, (_, s, _)) in self.recorded.iter().enumerate() {
-            self.row[j] = self.values[*s];
+            let v = self.values[*s];
+            finite &= v.is_finite();
+            self.row[j] = v;
+        }
+        if !finite {
+            return Err(self.not_finite(t));
         }
         sink.row(t, &self.row)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn not_finite(&self, t: f64) -> Error {
+        let j = self.row.iter().position(|v| !v.is_finite()).expect("a recorded value is not finite");
+        let name = &self.recorded[j].0;
+        let instance = self.names.iter().find(|n| name.strip_prefix(n.as_str()).is_some_and(|r| r.starts_with('.'))).cloned();
+        Error::Stopped {
+            time: t,
+            instance,
+            status: None,
+            source: Box::new(Error::Simulation(format!("recorded variable {name} is {} (the row is not recorded)", self.row[j]))),
+        }
     }
 
     /// The recorded columns (name, unit), in the order of the values a [`Sink`] receives.
@@ -603,17 +778,51 @@ impl Master {
         self.recorded.iter().map(|(n, _, u)| (n.clone(), u.clone())).collect()
     }
 
-    /// Runs from start to stop and returns the recorded values.
+    /// Runs from start to stop and returns the recorded values (held in memory: refused with
+    /// its size when it cannot fit).
     pub fn run(&mut self, options: &RunOptions) -> Result<Recording> {
         let rows = self.steps / self.record_every + 2;
-        let mut rec = Recording::with_capacity(self.recorded_columns(), rows);
+        let mut rec = Recording::new(self.recorded_columns());
+        crate::record::check_fits(rows, self.recorded.len() + 1, "the recording")?;
+        rec.reserve_rows(rows);
         self.run_into(options, &mut rec)?;
         Ok(rec)
     }
 
     /// Runs from start to stop, handing every recorded row to `sink` as it is produced: with a
     /// sink that streams to disk or reduces on the fly, memory does not grow with the duration.
-    pub fn run_into<S: Sink + ?Sized>(&mut self, options: &RunOptions, sink: &mut S) -> Result<()> {
+    ///
+    /// A run that stops early returns [`Error::Stopped`] (with the simulation time and the
+    /// instance) or [`Error::Interrupted`]; the sink has every row up to then. The instances are
+    /// terminated on every path where they still can be.
+    pub fn run_into<S: Sink + ?Sized>(&mut self, options: &RunOptions, sink: &mut S) -> Result<End> {
+        let mut now = self.start;
+        let r = self.steps_into(options, sink, &mut now);
+        let r = r.map_err(|e| match e {
+            Error::Fmi { ref instance, ref status, .. } => {
+                Error::Stopped { time: now, instance: Some(instance.clone()), status: Some(status.clone()), source: Box::new(e) }
+            }
+            e @ (Error::Stopped { .. } | Error::Interrupted { .. }) => e,
+            e => Error::Stopped { time: now, instance: None, status: None, source: Box::new(e) },
+        });
+        // fmi2Terminate where allowed: not after an error (the instance may be in an error state;
+        // it is freed on drop).
+        if r.is_ok() || matches!(r, Err(Error::Interrupted { .. })) {
+            for i in 0..self.instances.len() {
+                self.enter(i, TERMINATE, now);
+                let t = self.instances[i].terminate();
+                self.leave();
+                if let Err(e) = t
+                    && r.is_ok()
+                {
+                    return Err(Error::Stopped { time: now, instance: Some(self.names[i].clone()), status: None, source: Box::new(e) });
+                }
+            }
+        }
+        r
+    }
+
+    fn steps_into<S: Sink + ?Sized>(&mut self, options: &RunOptions, sink: &mut S, now: &mut f64) -> Result<End> {
         self.initialize()?;
         self.record_row(sink, self.start)?;
         let bar = if options.progress && self.steps >= 10_000 {
@@ -628,10 +837,18 @@ impl Master {
         };
         // Countdowns to the next guard window's end and the next recorded row (no division per step).
         let (mut to_window, mut to_row) = (GUARD_WINDOW, self.record_every);
-        for k in 0..self.steps {
+        let mut end = End::Complete;
+        'steps: for k in 0..self.steps {
             // Times from the step count, not by accumulation, so that t_N = stop exactly.
             let t = self.start + k as f64 * self.step;
             let t_next = self.start + (k + 1) as f64 * self.step;
+            *now = t;
+            if let Some(flag) = self.interrupt {
+                let signal = flag.load(Ordering::Relaxed);
+                if signal != 0 {
+                    return Err(Error::Interrupted { signal: signal_name(signal), time: t });
+                }
+            }
             self.evaluate_signals(t);
             match self.algorithm {
                 Algorithm::Jacobi => {
@@ -639,7 +856,10 @@ impl Master {
                         self.write(i)?;
                     }
                     for i in 0..self.instances.len() {
-                        self.step_instance(i, t, t_next)?;
+                        if let Some(e) = self.step_instance(i, t, t_next)? {
+                            end = e;
+                            break 'steps;
+                        }
                     }
                     for i in 0..self.instances.len() {
                         self.read(i)?;
@@ -649,11 +869,15 @@ impl Master {
                     for o in 0..self.order.len() {
                         let i = self.order[o];
                         self.write(i)?;
-                        self.step_instance(i, t, t_next)?;
+                        if let Some(e) = self.step_instance(i, t, t_next)? {
+                            end = e;
+                            break 'steps;
+                        }
                         self.read(i)?;
                     }
                 }
             }
+            *now = t_next;
             to_window -= 1;
             let window_end = to_window == 0;
             if window_end {
@@ -676,11 +900,36 @@ impl Master {
         if let Some(b) = bar {
             b.finish_and_clear();
         }
-        for inst in self.instances.iter_mut() {
-            inst.terminate()?;
-        }
-        Ok(())
+        Ok(end)
     }
+}
+
+fn signal_name(signal: i32) -> &'static str {
+    match signal {
+        libc::SIGINT => "SIGINT",
+        libc::SIGTERM => "SIGTERM",
+        _ => "a signal",
+    }
+}
+
+/// A fixed-step master takes (stop - start) / step steps: refused unless that is an integer
+/// count >= 1 within rounding (a last shorter step would change the FMUs' step for one step
+/// only; running past stop, or not at all, would be silent).
+fn check_step_divides(system: &System) -> Result<()> {
+    let e = &system.experiment;
+    let n = (e.stop - e.start) / e.step;
+    let whole = n.round();
+    if whole >= 1.0 && (n - whole).abs() <= 1e-9 + 1e-12 * n {
+        return Ok(());
+    }
+    let suggest = (e.stop - e.start) / n.ceil().max(1.0);
+    Err(Error::System {
+        file: system.file.clone(),
+        problem: format!(
+            "experiment.step = {} s does not divide the run from start = {} s to stop = {} s ({n} steps); a fixed-step master needs a whole number of steps: e.g. step = {suggest} s",
+            e.step, e.start, e.stop
+        ),
+    })
 }
 
 #[cfg(test)]

@@ -78,6 +78,10 @@ pub struct InstanceSpec {
     /// Print the FMU's fmi2OK log messages and switch its debug logging on.
     #[serde(default)]
     pub verbose: bool,
+    /// Run the FMU in a child process (`harness fmu-proxy`): a crash of its binary becomes an
+    /// error of this instance instead of ending the master.
+    #[serde(default)]
+    pub out_of_process: bool,
 }
 
 #[derive(Debug, Clone, Deserialize)]

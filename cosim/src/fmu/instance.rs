@@ -73,7 +73,7 @@ impl Instance {
                 if other == f::fmi2Status_fmi2Fatal {
                     self.fatal.set(true);
                 }
-                Err(Error::Fmi { instance: self.name.clone(), function, status: format!("fmi2{}", status_name(other)), log: self.log.take_recent() })
+                Err(Error::Fmi { instance: self.name.clone(), function, status: status_text(other), log: self.log.take_recent() })
             }
         }
     }
@@ -291,9 +291,35 @@ impl Instance {
         Ok(if self.check("fmi2DoStep", s)? == f::fmi2Status_fmi2Discard { StepOutcome::Discarded } else { StepOutcome::Completed })
     }
 
+    /// After fmi2Discard: whether fmi2GetBooleanStatus(fmi2Terminated) says the FMU wants the
+    /// simulation to end (false when the FMU does not export the function or does not answer).
+    pub fn terminated(&self) -> bool {
+        let Some(func) = self.fmu.api.get_boolean_status else { return false };
+        if self.fatal.get() {
+            return false;
+        }
+        let mut value: f::fmi2Boolean = f::fmi2False as f::fmi2Boolean;
+        // SAFETY: `value` is a valid out pointer for the call.
+        let s = unsafe { func(self.component, f::fmi2StatusKind_fmi2Terminated, &mut value) };
+        s == f::fmi2Status_fmi2OK && value != f::fmi2False as f::fmi2Boolean
+    }
+
+    /// The directory the FMU was unpacked into (deleted when the last user of the FMU drops).
+    pub fn unpacked_dir(&self) -> &std::path::Path {
+        self.fmu.dir.path()
+    }
+
     /// The messages the FMU logged most recently (and forgets them).
     pub fn recent_log(&self) -> Vec<String> {
         self.log.take_recent()
+    }
+}
+
+/// "fmi2Error" etc.; a value outside the standard's enumeration is named by its number.
+fn status_text(status: f::fmi2Status) -> String {
+    match status_name(status) {
+        "unknown status" => format!("the undefined status value {status}"),
+        name => format!("fmi2{name}"),
     }
 }
 

@@ -41,6 +41,8 @@ pub struct Fmi2Api {
     pub get_real_output_derivatives: Option<Req<f::fmi2GetRealOutputDerivativesTYPE>>,
     pub get_status: Option<Req<f::fmi2GetStatusTYPE>>,
     pub get_real_status: Option<Req<f::fmi2GetRealStatusTYPE>>,
+    /// Asked after fmi2Discard: fmi2Terminated says the FMU wants the run to end there.
+    pub get_boolean_status: Option<Req<f::fmi2GetBooleanStatusTYPE>>,
     // Declared last: fields drop in order, and the functions above must not outlive it.
     _library: libloading::os::unix::Library,
 }
@@ -119,6 +121,7 @@ impl Fmi2Api {
             get_real_output_derivatives: opt!("fmi2GetRealOutputDerivatives", f::fmi2GetRealOutputDerivativesTYPE, needs_output_derivatives),
             get_status: opt!("fmi2GetStatus", f::fmi2GetStatusTYPE, false),
             get_real_status: opt!("fmi2GetRealStatus", f::fmi2GetRealStatusTYPE, false),
+            get_boolean_status: opt!("fmi2GetBooleanStatus", f::fmi2GetBooleanStatusTYPE, false),
             _library: library,
         })
     }

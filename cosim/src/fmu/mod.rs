@@ -8,9 +8,11 @@ pub mod instance;
 pub mod library;
 pub mod locate;
 pub mod logger;
+pub mod proxy;
 
 pub use description::{Causality, ModelDescription, ScalarVariable, VarType, Variability};
 pub use instance::{Instance, StepOutcome};
+pub use proxy::Slave;
 pub use cache::{KeepLoaded, keep_loaded};
 pub use library::preload;
 

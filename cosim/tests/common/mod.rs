@@ -140,3 +140,11 @@ pub fn project_fmu(name: &str) -> PathBuf {
     assert!(p.is_file(), "{} is missing: build the FMUs first with `cargo xtask fmu`", p.display());
     p
 }
+
+/// The fault-injection FMU (tests/data/Fault.c): parameter `mode` picks Discard, Error, Fatal,
+/// NaN, a hang, a crash, Discard + terminated, an undefined status or a failing GetReal, from
+/// the first step that starts at t >= `at`; output y = time + u.
+pub fn fault_fmu() -> PathBuf {
+    let lib = c_library("Fault.c", &[], "Fault.so");
+    c_fmu("Fault", &std::fs::read_to_string(data("Fault.xml")).unwrap(), &lib, "Fault")
+}
