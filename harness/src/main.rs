@@ -103,7 +103,14 @@ enum Command {
         /// No progress bar
         #[arg(long, short)]
         quiet: bool,
+        /// Per-call watchdog: an FMU call that has not returned after this many seconds ends
+        /// the run (partial results kept, exit code 3), naming the instance, call and time
+        #[arg(long, value_name = "SECONDS")]
+        timeout: Option<f64>,
     },
+    /// Internal: serve one out-of-process FMU instance on stdin/stdout (`out_of_process = true`)
+    #[command(hide = true)]
+    FmuProxy,
     /// Reproduce the thesis: Tables 4-2..4-5 and 5-1..5-8, the compaction results of section 4.7
     /// and the section 5.3 sweeps, the section 6.2 conclusions as checked statements; writes
     /// REPRODUCTION.md and PNG figures into the results folder and prints a short summary.
@@ -176,18 +183,23 @@ enum Command {
     },
 }
 
+/// Exit codes (harness/README.md, "What is kept when a run fails, and exit codes"). 2 is clap's
+/// for a malformed command line; interrupted runs exit with 128 + the signal number.
+const EXIT_INVALID: u8 = 1;
+const EXIT_PARTIAL: u8 = 3;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::FAILURE
+            ExitCode::from(EXIT_INVALID)
         }
     }
 }
 
-fn run(cli: Cli) -> cosim::Result<()> {
+fn run(cli: Cli) -> cosim::Result<ExitCode> {
     for lib in &cli.preload {
         cosim::fmu::preload(lib)?;
     }
@@ -235,7 +247,7 @@ fn run(cli: Cli) -> cosim::Result<()> {
             cosim::ssp::export(&sys, &terrain_fmu, &out)?;
             println!("{}", out.display());
         }
-        Command::Run { system, out, step, stop, algorithm, sets, quiet } => {
+        Command::Run { system, out, step, stop, algorithm, sets, quiet, timeout } => {
             let text = std::fs::read_to_string(&system).map_err(|e| cosim::Error::Io { path: system.clone(), source: e })?;
             let mut sys = cosim::system::System::parse_with(&text, &system, &sets)?;
             if let Some(h) = step {
@@ -251,25 +263,9 @@ fn run(cli: Cli) -> cosim::Result<()> {
                 };
             }
             sys.revalidate()?;
-            let outcome = cosim::run::run(&sys, out.as_deref(), !quiet, true)?;
-            if let (Some(c), Some(s)) = (&outcome.csv, &outcome.summary_file) {
-                println!("results: {}\nsummary: {}", c.display(), s.display());
-            }
-            for (name, st) in &outcome.summary.variables {
-                println!("  {name:<32} rms {:>12.5e}  peak {:>12.5e} {}", st.rms, st.peak, st.unit);
-            }
-            for (name, f) in &outcome.summary.evaluation {
-                println!(
-                    "  {name:<32} a {:.3}  a_w({}) {:.3} m/s2 over {}-{} Hz{}",
-                    f.a,
-                    f.weighting,
-                    f.a_w,
-                    f.range_hz[0],
-                    f.range_hz[1],
-                    f.a8.map_or(String::new(), |a8| format!("  A(8) {a8:.3} m/s2: {}", f.eu_verdict.as_deref().unwrap_or("")))
-                );
-            }
+            return run_system(&sys, out.as_deref(), quiet, timeout);
         }
+        Command::FmuProxy => cosim::fmu::proxy::serve()?,
         Command::Bench { only, transit_stop, memory_hours, python, memory_child, memory_mode, seeds, seed_stop, shard, shard_out, merge } => {
             let mut opts = harness::bench::Options { only, transit_stop, memory_hours, seeds, seed_stop, shard, shard_out, merge, ..Default::default() };
             if let Some(p) = python {
@@ -281,18 +277,96 @@ fn run(cli: Cli) -> cosim::Result<()> {
         Command::Reproduce { out, quick, calibrate, quiet, shard, shard_out, merge } => {
             if calibrate {
                 println!("{}", reproduction::calibrate(quick).map_err(cosim::Error::Other)?);
-                return Ok(());
+                return Ok(ExitCode::SUCCESS);
             }
             let out = out.unwrap_or_else(|| PathBuf::from("results"));
             let opts = reproduction::Options { out, quick, progress: !quiet, linear_only: false, merge };
             if let Some(shard) = shard {
                 let file = shard_out.unwrap_or_else(|| PathBuf::from(format!("sweeps-shard-{}-of-{}.toml", shard.k, shard.n)));
                 println!("{}", reproduction::compaction::run_shard(&opts, shard, &file).map_err(cosim::Error::Other)?);
-                return Ok(());
+                return Ok(ExitCode::SUCCESS);
             }
             let outcome = reproduction::run(&opts).map_err(cosim::Error::Other)?;
             print!("{}", outcome.summary);
         }
     }
-    Ok(())
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Set by SIGINT/SIGTERM to the signal's number; the master stops at the next step.
+static INTERRUPT: std::sync::atomic::AtomicI32 = std::sync::atomic::AtomicI32::new(0);
+
+extern "C" fn on_signal(signal: libc::c_int) {
+    // A second signal (e.g. while an FMU call does not return) ends the process at once.
+    if INTERRUPT.swap(signal, std::sync::atomic::Ordering::SeqCst) != 0 {
+        // SAFETY: _exit is async-signal-safe.
+        unsafe { libc::_exit(128 + signal) };
+    }
+}
+
+fn catch_interrupts() {
+    for signal in [libc::SIGINT, libc::SIGTERM] {
+        // SAFETY: a zeroed sigaction with a handler that only touches an atomic (and _exit).
+        unsafe {
+            let mut action: libc::sigaction = std::mem::zeroed();
+            action.sa_sigaction = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+            action.sa_flags = libc::SA_RESTART;
+            libc::sigemptyset(&mut action.sa_mask);
+            libc::sigaction(signal, &action, std::ptr::null_mut());
+        }
+    }
+}
+
+/// `harness run`: results streamed to disk, the summary on every exit path, the exit code by
+/// how the run ended.
+fn run_system(sys: &cosim::system::System, out: Option<&std::path::Path>, quiet: bool, timeout: Option<f64>) -> cosim::Result<ExitCode> {
+    let timeout = match timeout {
+        Some(s) if !(s.is_finite() && s > 0.0) => return Err(cosim::Error::Other(format!("--timeout {s}: must be a positive number of seconds"))),
+        t => t.map(std::time::Duration::from_secs_f64),
+    };
+    catch_interrupts();
+    let config = cosim::run::Config {
+        out_dir: out,
+        progress: !quiet,
+        write: true,
+        keep: false,
+        interrupt: Some(&INTERRUPT),
+        timeout,
+        timeout_exit: EXIT_PARTIAL as i32,
+    };
+    let outcome = cosim::run::execute(sys, &config)?;
+    if let (Some(c), Some(s)) = (&outcome.csv, &outcome.summary_file) {
+        println!("results: {}\nsummary: {}", c.display(), s.display());
+    }
+    for (name, st) in &outcome.summary.variables {
+        println!("  {name:<32} rms {:>12.5e}  peak {:>12.5e} {}", st.rms, st.peak, st.unit);
+    }
+    for (name, f) in &outcome.summary.evaluation {
+        println!(
+            "  {name:<32} a {:.3}  a_w({}) {:.3} m/s2 over {}-{} Hz{}",
+            f.a,
+            f.weighting,
+            f.a_w,
+            f.range_hz[0],
+            f.range_hz[1],
+            f.a8.map_or(String::new(), |a8| format!("  A(8) {a8:.3} m/s2: {}", f.eu_verdict.as_deref().unwrap_or("")))
+        );
+    }
+    use cosim::record::Status;
+    let s = &outcome.summary;
+    Ok(match (s.status, &outcome.error) {
+        (Status::Complete, _) => ExitCode::SUCCESS,
+        (Status::TerminatedByFmu, _) => {
+            println!("ended at t = {} s: {}", s.end, s.stopped.as_ref().map_or("", |x| x.reason.as_str()));
+            ExitCode::SUCCESS
+        }
+        (Status::Interrupted, e) => {
+            eprintln!("error: {}; results up to t = {} s kept, marked interrupted", e.as_ref().map_or(String::new(), |e| e.to_string()), s.end);
+            ExitCode::from((128 + INTERRUPT.load(std::sync::atomic::Ordering::SeqCst)).clamp(129, 255) as u8)
+        }
+        (Status::Partial, e) => {
+            eprintln!("error: {}; results up to t = {} s kept, marked partial", e.as_ref().map_or(String::new(), |e| e.to_string()), s.end);
+            ExitCode::from(EXIT_PARTIAL)
+        }
+    })
 }
