@@ -14,7 +14,7 @@
 //! ```no_run
 //! let sys = cosim::system::System::load(std::path::Path::new("transit.toml"))?;
 //! let outcome = cosim::run::run(&sys, Some(std::path::Path::new("out")), false, true)?;
-//! println!("{}", outcome.recording.len());
+//! println!("{} rows", outcome.recording.rows());
 //! # Ok::<(), cosim::Error>(())
 //! ```
 
