@@ -188,7 +188,7 @@ impl Statistics {
     }
 
     pub fn row(&mut self, t: f64, values: &[f64]) {
-        if !(t >= self.from) {
+        if t < self.from {
             return;
         }
         self.samples += 1;
