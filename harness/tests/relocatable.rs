@@ -70,7 +70,7 @@ fn an_installed_harness_runs_a_copied_scenario_and_reproduces_outside_the_checko
     assert!(p.work.join("runs/transit.csv").is_file(), "{out}");
 
     // The main job: reference data embedded, FMUs from the prefix, results in ./results. With
-    // --strict the exit status is 3 exactly when a statement fails or a model table misses its
+    // --strict the exit status is 4 exactly when a statement fails or a model table misses its
     // target (the summary says which), 0 otherwise; the results are written either way.
     let (code, out) = harness_code(&p, &["reproduce", "--quick", "--quiet", "--strict"]);
     let statements = out.lines().find_map(|l| l.trim().strip_prefix("statements: ")).unwrap_or_else(|| panic!("no statements line: {out}"));
@@ -82,7 +82,7 @@ fn an_installed_harness_runs_a_copied_scenario_and_reproduces_outside_the_checko
         !(rms <= 0.08) || outside > 0
     });
     let missed = n[0] < n[1] || tables_missed;
-    assert_eq!(code, Some(if missed { 3 } else { 0 }), "{out}");
+    assert_eq!(code, Some(if missed { 4 } else { 0 }), "{out}");
     if missed {
         assert!(out.contains("--strict:") && out.contains("target(s) missed"), "{out}");
     }

@@ -187,3 +187,11 @@ pub fn many_variables_xml(n: usize, last: Option<&str>) -> String {
     s.push_str("  </ModelVariables>\n  <ModelStructure/>\n</fmiModelDescription>\n");
     s
 }
+
+/// The fault-injection FMU (tests/data/Fault.c): parameter `mode` picks Discard, Error, Fatal,
+/// NaN, a hang, a crash, Discard + terminated, an undefined status or a failing GetReal, from
+/// the first step that starts at t >= `at`; output y = time + u.
+pub fn fault_fmu() -> PathBuf {
+    let lib = c_library("Fault.c", &[], "Fault.so");
+    c_fmu("Fault", &std::fs::read_to_string(data("Fault.xml")).unwrap(), &lib, "Fault")
+}
