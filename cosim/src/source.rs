@@ -2,10 +2,18 @@
 //! at each communication point with their exact time derivative where known (used for input
 //! extrapolation). Analytic sources have the outputs `y` and `dy` (= dy/dt); the terrain has
 //! `front.z`, `front.v`, `rear.z`, `rear.v`, the same names and numbers as the terrain FMU
-//! (one library, fmu_terrain, computes both).
+//! (one library, fmu_terrain, computes both). A table source (a CSV record: time, then one
+//! column per output) interpolates as FMPy's `Input` does, so a single-FMU run with
+//! `--input-file` gives FMPy's numbers: linear between samples (`w0 v0 + w1 v1`), the first and
+//! last values held outside the record, and a repeated time is a step (the later row holds from
+//! that time on). The analytic sources and the table are computed by `fmu_signal`, the code of
+//! the signal FMU that replaces them in an exported SSP package.
 
 use fmu_terrain::TerrainFmu;
 use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// The built-in terrain: the terrain FMU's parameters, with the profile by name. Unset values
 /// are the terrain library's defaults (its data file, with provenance).
@@ -85,6 +93,7 @@ impl TerrainSpec {
 pub struct Signal {
     spec: SignalSpec,
     terrain: Option<fmu_terrain::Terrain>,
+    table: Option<Arc<Table>>,
     /// The terrain's time origin (experiment start), as in the terrain FMU.
     t0: f64,
 }
@@ -96,7 +105,11 @@ impl Signal {
             SignalSpec::Terrain(t) => Some(t.model(name)?.build().map_err(|e| format!("signal '{name}': {e}"))?),
             _ => None,
         };
-        Ok(Signal { spec: spec.clone(), terrain, t0: start })
+        let table = match spec {
+            SignalSpec::Table(t) => t.data.clone(),
+            _ => None,
+        };
+        Ok(Signal { spec: spec.clone(), terrain, table, t0: start })
     }
 
     pub fn ports(&self) -> Vec<(String, Option<String>)> {
@@ -107,7 +120,9 @@ impl Signal {
     /// The values alone, for a master that passes no input derivatives (the terrain's
     /// accelerations cost as much as its values).
     pub fn evaluate_values(&self, t: f64, values: &mut [f64]) {
-        if let Some(terrain) = &self.terrain {
+        if let Some(table) = &self.table {
+            table.evaluate(t, values, None);
+        } else if let Some(terrain) = &self.terrain {
             let i = terrain.inputs(t - self.t0);
             values.copy_from_slice(&[i.front_z, i.front_v, i.rear_z, i.rear_v]);
         } else {
@@ -116,7 +131,9 @@ impl Signal {
     }
 
     pub fn evaluate(&self, t: f64, values: &mut [f64], ders: &mut [f64]) {
-        if let Some(terrain) = &self.terrain {
+        if let Some(table) = &self.table {
+            table.evaluate(t, values, Some(ders));
+        } else if let Some(terrain) = &self.terrain {
             let i = terrain.inputs(t - self.t0);
             let [front_a, rear_a] = terrain.accelerations(t - self.t0);
             values.copy_from_slice(&[i.front_z, i.front_v, i.rear_z, i.rear_v]);
@@ -159,6 +176,112 @@ pub enum SignalSpec {
     },
     /// The terrain excitation of the vehicle (fmu_terrain library).
     Terrain(TerrainSpec),
+    /// A recorded signal: CSV with `time` first, one output per further column.
+    Table(TableSpec),
+}
+
+/// `kind = "table"`: `file` (relative to the system file), optional `units` per column.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableSpec {
+    pub file: PathBuf,
+    #[serde(default)]
+    pub units: BTreeMap<String, String>,
+    /// Read by [`TableSpec::load`] (the system file's loader calls it).
+    #[serde(skip)]
+    pub data: Option<Arc<Table>>,
+}
+
+impl TableSpec {
+    /// A table source of `file` (already resolved), read now.
+    pub fn from_file(file: &Path) -> Result<TableSpec, String> {
+        let mut t = TableSpec { file: file.to_path_buf(), units: BTreeMap::new(), data: None };
+        t.load(Path::new(""))?;
+        Ok(t)
+    }
+
+    /// Resolves `file` against `base` and reads it.
+    pub fn load(&mut self, base: &Path) -> Result<(), String> {
+        if self.file.is_relative() {
+            self.file = base.join(&self.file);
+        }
+        let table = Table::read(&self.file)?;
+        if let Some(c) = self.units.keys().find(|c| !table.columns.contains(c)) {
+            return Err(format!("{}: units names column '{c}', which the file does not have (it has {})", self.file.display(), table.columns.join(", ")));
+        }
+        self.data = Some(Arc::new(table));
+        Ok(())
+    }
+}
+
+/// A sampled record: strictly ordered times (a repeated time is a step), one row per time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    pub columns: Vec<String>,
+    pub time: Vec<f64>,
+    /// values[column][row]
+    pub values: Vec<Vec<f64>>,
+}
+
+impl Table {
+    /// Reads a CSV as FMPy writes and reads it: a header of (optionally double-quoted) names,
+    /// `time` first; numbers separated by commas.
+    pub fn read(path: &Path) -> Result<Table, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        Self::parse(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    pub fn parse(text: &str) -> Result<Table, String> {
+        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+        let (_, header) = lines.next().ok_or("empty file: expected a header `time,<name>,...`")?;
+        let names: Vec<String> = header.split(',').map(|n| n.trim().trim_matches('"').to_string()).collect();
+        if names[0] != "time" || names.len() < 2 {
+            return Err(format!("the header must be `time,<name>,...` (it is `{header}`)"));
+        }
+        let columns = names[1..].to_vec();
+        if let Some(d) = columns.iter().enumerate().find(|(i, c)| c.is_empty() || columns[..*i].contains(c)) {
+            return Err(format!("column '{}' is empty or repeated", d.1));
+        }
+        let (mut time, mut values) = (Vec::new(), vec![Vec::new(); columns.len()]);
+        for (i, line) in lines {
+            let cells: Vec<&str> = line.split(',').collect();
+            if cells.len() != names.len() {
+                return Err(format!("line {}: {} values, the header has {}", i + 1, cells.len(), names.len()));
+            }
+            let mut row = Vec::with_capacity(cells.len());
+            for (c, cell) in cells.iter().enumerate() {
+                let v: f64 = cell.trim().parse().map_err(|_| format!("line {}: '{}' ({}) is not a number", i + 1, cell.trim(), names[c]))?;
+                if !v.is_finite() {
+                    return Err(format!("line {}: {} = {v} is not finite", i + 1, names[c]));
+                }
+                row.push(v);
+            }
+            if let Some(&last) = time.last()
+                && row[0] < last
+            {
+                return Err(format!("line {}: time {} is before the previous row's {last} (times must not decrease)", i + 1, row[0]));
+            }
+            time.push(row[0]);
+            for (c, v) in row[1..].iter().enumerate() {
+                values[c].push(*v);
+            }
+        }
+        if time.is_empty() {
+            return Err("no rows after the header".into());
+        }
+        Ok(Table { columns, time, values })
+    }
+
+    /// (value, slope) of every column at `t` ([`fmu_signal::interpolate`], the signal FMU's code).
+    pub fn evaluate(&self, t: f64, values: &mut [f64], mut slopes: Option<&mut [f64]>) {
+        for (c, column) in self.values.iter().enumerate() {
+            let (v, s) = fmu_signal::interpolate(&self.time, column, t);
+            values[c] = v;
+            if let Some(d) = slopes.as_deref_mut() {
+                d[c] = s;
+            }
+        }
+    }
 }
 
 impl SignalSpec {
@@ -169,6 +292,10 @@ impl SignalSpec {
             SignalSpec::Terrain(_) => {
                 let p = |n: &str, u: &str| (n.to_string(), Some(u.to_string()));
                 return vec![p("front.z", "m"), p("front.v", "m/s"), p("rear.z", "m"), p("rear.v", "m/s")];
+            }
+            SignalSpec::Table(t) => {
+                let columns = t.data.as_ref().map_or(&[][..], |d| &d.columns[..]);
+                return columns.iter().map(|c| (c.clone(), t.units.get(c).cloned())).collect();
             }
         };
         let rate = unit.as_ref().map(|u| format!("{u}/s"));
@@ -192,23 +319,18 @@ impl SignalSpec {
             SignalSpec::Ramp { slope, offset, .. } => finite("slope", slope).and(finite("offset", offset)),
             SignalSpec::Constant { value, .. } => finite("value", value),
             SignalSpec::Terrain(_) => Ok(()),
+            SignalSpec::Table(ref t) if t.data.is_none() => Err(format!("signal '{name}': the table {} was not read", t.file.display())),
+            SignalSpec::Table(_) => Ok(()),
         }
     }
 
     /// (y, dy/dt, d2y/dt2) at time t (analytic sources; the terrain is evaluated by [`Signal`]).
     fn evaluate(&self, t: f64) -> [f64; 3] {
         match *self {
-            SignalSpec::Sine { amplitude, frequency, phase, offset, delay, .. } => {
-                let w = 2.0 * std::f64::consts::PI * frequency;
-                if t < delay {
-                    return [offset + amplitude * phase.sin(), 0.0, 0.0];
-                }
-                let a = w * (t - delay) + phase;
-                [offset + amplitude * a.sin(), amplitude * w * a.cos(), -amplitude * w * w * a.sin()]
-            }
-            SignalSpec::Ramp { slope, offset, .. } => [offset + slope * t, slope, 0.0],
+            SignalSpec::Sine { amplitude, frequency, phase, offset, delay, .. } => fmu_signal::sine(t, amplitude, frequency, phase, offset, delay),
+            SignalSpec::Ramp { slope, offset, .. } => fmu_signal::ramp(t, slope, offset),
             SignalSpec::Constant { value, .. } => [value, 0.0, 0.0],
-            SignalSpec::Terrain(_) => [f64::NAN; 3],
+            SignalSpec::Terrain(_) | SignalSpec::Table(_) => [f64::NAN; 3],
         }
     }
 }

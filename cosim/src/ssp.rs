@@ -37,6 +37,8 @@ use std::path::{Path, PathBuf};
 pub const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 pub const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 pub const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+/// OMSimulator's annotation schema, as OMSimulator writes it.
+pub const NS_OMS: &str = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 
 /// SI base-unit exponents and factor/offset of one unit, as FMI 2.0 and SSP 1.0 both write them.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,9 +62,29 @@ struct Component {
     connectors: Vec<Connector>,
 }
 
+/// What replaces the built-in sources, and the tool annotations to add.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// The terrain FMU that replaces built-in terrain signals.
+    pub terrain_fmu: PathBuf,
+    /// The signal FMU (fmu-signal's Signal.fmu) that replaces constant, sine, ramp and table
+    /// sources; without it they are refused.
+    pub signal_fmu: Option<PathBuf>,
+    /// Add the `org.openmodelica` annotation with a fixed-step master and the system's step, which
+    /// OMSimulator's command line requires (OMSimulator issue 1094); not part of SSP 1.0.
+    pub annotate_omsimulator: bool,
+}
+
 /// Writes `out` (.ssp) for `system`. `terrain_fmu` is the terrain FMU that replaces built-in
 /// terrain signals. Returns the warnings (also printed): what a consumer may not honour.
 pub fn export(system: &System, terrain_fmu: &Path, out: &Path) -> Result<Vec<String>> {
+    export_with(system, &Options { terrain_fmu: terrain_fmu.to_path_buf(), ..Default::default() }, out)
+}
+
+/// [`export`] with every option: analytic and table sources become Signal.fmu components
+/// (one per table column, named `<signal>_<column>`, its output `y`).
+pub fn export_with(system: &System, options: &Options, out: &Path) -> Result<Vec<String>> {
+    let terrain_fmu = options.terrain_fmu.as_path();
     let err = |p: String| Error::System { file: system.file.clone(), problem: p };
     let mut warnings = Vec::new();
 
@@ -85,10 +107,28 @@ pub fn export(system: &System, terrain_fmu: &Path, out: &Path) -> Result<Vec<Str
         c.parameters = params.iter().map(|(i, v)| (c.description.variables[*i].name.clone(), v.clone())).collect();
     }
 
-    // Signal sources: the terrain becomes a terrain-FMU component; nothing else has an FMU.
+    // Signal sources: the terrain becomes a terrain-FMU component, the others signal-FMU
+    // components. `renamed`: (signal, port) -> (component, variable) where they differ.
+    let mut renamed: BTreeMap<(String, String), (String, String)> = BTreeMap::new();
     for (name, spec) in &system.signals {
         let SignalSpec::Terrain(t) = spec else {
-            return Err(err(format!("signal '{name}' is a built-in analytic source with no FMU: an SSP package can hold FMU instances and the terrain only")));
+            let Some(signal_fmu) = &options.signal_fmu else {
+                return Err(err(format!("signal '{name}' is a built-in analytic source: give the signal FMU (Signal.fmu, `cargo xtask fmu`; export-ssp --signal-fmu) to export it")));
+            };
+            for (component, port, parameters) in signal_components(name, spec).map_err(&err)? {
+                let (description, dir) = crate::fmu::read_description(signal_fmu)?;
+                let units = unit_definitions(dir.path(), signal_fmu)?;
+                for (var, value) in &parameters {
+                    if !description.variable(var).is_some_and(|v| v.causality == Causality::Parameter && v.ty == value_type(value)) {
+                        return Err(err(format!("signal '{name}': the signal FMU {} has no {} parameter '{var}' (is it the project's Signal.fmu?)", signal_fmu.display(), value_type(value).name())));
+                    }
+                }
+                if let Some(port) = port {
+                    renamed.insert((name.clone(), port), (component.clone(), "y".into()));
+                }
+                components.push(Component { name: component, fmu: signal_fmu.clone(), description, units, parameters, connectors: Vec::new() });
+            }
+            continue;
         };
         if !terrain_fmu.is_file() {
             return Err(err(format!(
@@ -113,11 +153,18 @@ pub fn export(system: &System, terrain_fmu: &Path, out: &Path) -> Result<Vec<Str
         }
         components.push(Component { name: name.clone(), fmu: terrain_fmu.to_path_buf(), description, units, parameters, connectors: Vec::new() });
     }
+    if let Some(c) = components.iter().find(|c| components.iter().filter(|d| d.name == c.name).count() > 1) {
+        return Err(err(format!("two components would be named '{}' (a table column's component is <signal>_<column>): rename one", c.name)));
+    }
 
     // Connections, by component and variable name (component names contain no '.').
     let mut connections = Vec::new();
     for (spec, c) in system.connections.iter().zip(&resolved.connections) {
         let (from_c, from_v) = spec.from.split_once('.').ok_or_else(|| err(format!("'{}' must be '<component>.<variable>'", spec.from)))?;
+        let (from_c, from_v) = match renamed.get(&(from_c.to_string(), from_v.to_string())) {
+            Some((c, v)) => (c.as_str(), v.as_str()),
+            None => (from_c, from_v),
+        };
         let (to_c, to_v) = spec.to.split_once('.').ok_or_else(|| err(format!("'{}' must be '<component>.<variable>'", spec.to)))?;
         for (comp, var, kind) in [(from_c, from_v, "output"), (to_c, to_v, "input")] {
             let component = components.iter_mut().find(|x| x.name == comp).ok_or_else(|| err(format!("no component '{comp}'")))?;
@@ -199,7 +246,7 @@ pub fn export(system: &System, terrain_fmu: &Path, out: &Path) -> Result<Vec<Str
     }
 
     let name = system.name.clone().unwrap_or_else(|| system.file.file_stem().map_or("system".into(), |s| s.to_string_lossy().into_owned()));
-    let ssd = write_ssd(&name, system, &components, &sources, &connections, &units).map_err(|e| Error::Other(format!("writing SystemStructure.ssd: {e}")))?;
+    let ssd = write_ssd(&name, system, &components, &sources, &connections, &units, options.annotate_omsimulator).map_err(|e| Error::Other(format!("writing SystemStructure.ssd: {e}")))?;
     let mut ssvs = Vec::new();
     for c in components.iter().filter(|c| !c.parameters.is_empty()) {
         let xml = write_ssv(c).map_err(|e| Error::Other(format!("writing the parameter set of '{}': {e}", c.name)))?;
@@ -249,6 +296,53 @@ fn value_type(v: &Value) -> VarType {
         Value::Integer(_) => VarType::Integer,
         Value::Boolean(_) => VarType::Boolean,
         Value::String(_) => VarType::String,
+    }
+}
+
+/// The signal-FMU components of a built-in source: (component, the source's port it carries as
+/// `y` when renamed, parameters). Every parameter the kind uses is written, so the component does
+/// not depend on the FMU's start values.
+fn signal_components(name: &str, spec: &SignalSpec) -> std::result::Result<Vec<(String, Option<String>, Vec<(String, Value)>)>, String> {
+    let r = |k: &str, v: f64| (k.to_string(), Value::Real(v));
+    let kind = |k: i32| ("kind".to_string(), Value::Integer(k));
+    let one = |p: Vec<(String, Value)>| Ok(vec![(name.to_string(), None, p)]);
+    match spec {
+        SignalSpec::Constant { value, .. } => one(vec![kind(fmu_signal::KIND_CONSTANT), r("value", *value)]),
+        SignalSpec::Sine { amplitude, frequency, phase, offset, delay, .. } => one(vec![
+            kind(fmu_signal::KIND_SINE),
+            r("amplitude", *amplitude),
+            r("frequency", *frequency),
+            r("phase", *phase),
+            r("offset", *offset),
+            r("delay", *delay),
+        ]),
+        SignalSpec::Ramp { slope, offset, .. } => one(vec![kind(fmu_signal::KIND_RAMP), r("slope", *slope), r("offset", *offset)]),
+        SignalSpec::Table(t) => {
+            let data = t.data.as_ref().ok_or_else(|| format!("signal '{name}': the table {} was not read", t.file.display()))?;
+            if data.time.len() > fmu_signal::TABLE_CAPACITY {
+                return Err(format!(
+                    "signal '{name}': {} has {} rows; the signal FMU holds at most {} samples per column (resample the record)",
+                    t.file.display(),
+                    data.time.len(),
+                    fmu_signal::TABLE_CAPACITY
+                ));
+            }
+            Ok(data
+                .columns
+                .iter()
+                .zip(&data.values)
+                .map(|(col, ys)| {
+                    let mut p = vec![kind(fmu_signal::KIND_TABLE), ("n".to_string(), Value::Integer(ys.len() as i32))];
+                    for (i, (t, y)) in data.time.iter().zip(ys).enumerate() {
+                        p.push(r(&format!("t[{}]", i + 1), *t));
+                        p.push(r(&format!("y[{}]", i + 1), *y));
+                    }
+                    let component: String = format!("{name}_{col}").chars().map(|c| if c.is_alphanumeric() || c == '_' { c } else { '_' }).collect();
+                    (component, Some(col.clone()), p)
+                })
+                .collect())
+        }
+        SignalSpec::Terrain(_) => Err(format!("signal '{name}' is the terrain (Terrain.fmu)")),
     }
 }
 
@@ -376,7 +470,15 @@ fn write_units(x: &mut Xml, tag: &str, units: &BTreeMap<String, BaseUnit>) -> st
     x.close(tag)
 }
 
-fn write_ssd(name: &str, system: &System, components: &[Component], sources: &[String], connections: &[(String, String, String, String, f64)], units: &BTreeMap<String, BaseUnit>) -> std::io::Result<Vec<u8>> {
+fn write_ssd(
+    name: &str,
+    system: &System,
+    components: &[Component],
+    sources: &[String],
+    connections: &[(String, String, String, String, f64)],
+    units: &BTreeMap<String, BaseUnit>,
+    annotate_omsimulator: bool,
+) -> std::io::Result<Vec<u8>> {
     let mut x = Xml::new()?;
     let tool = format!("harness {}", env!("CARGO_PKG_VERSION"));
     x.open("ssd:SystemStructureDescription", &[("xmlns:ssd", NS_SSD), ("xmlns:ssc", NS_SSC), ("xmlns:ssv", NS_SSV), ("version", "1.0"), ("name", name), ("generationTool", &tool)])?;
@@ -423,6 +525,21 @@ fn write_ssd(name: &str, system: &System, components: &[Component], sources: &[S
             }
         }
         x.close("ssd:Connections")?;
+    }
+    if annotate_omsimulator {
+        // OMSimulator's command line takes its master from this annotation (OMSimulator issue
+        // 1094: "oms_solver information needed in <oms:Annotations>"); its place is the end of the
+        // system, as OMSimulator writes it.
+        x.open("ssd:Annotations", &[])?;
+        x.open("ssc:Annotation", &[("type", "org.openmodelica")])?;
+        x.open("oms:Annotations", &[("xmlns:oms", NS_OMS)])?;
+        x.open("oms:SimulationInformation", &[])?;
+        let tol = real(system.experiment.tolerance.unwrap_or(1e-4));
+        x.empty("oms:FixedStepMaster", &[("description", "oms-ma"), ("stepSize", &real(system.experiment.step)), ("absoluteTolerance", &tol), ("relativeTolerance", &tol)])?;
+        x.close("oms:SimulationInformation")?;
+        x.close("oms:Annotations")?;
+        x.close("ssc:Annotation")?;
+        x.close("ssd:Annotations")?;
     }
     x.close("ssd:System")?;
     write_units(&mut x, "ssd:Units", units)?;

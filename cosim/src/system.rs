@@ -216,6 +216,11 @@ impl System {
                 spec.fmu = found;
             }
         }
+        for (name, spec) in sys.signals.iter_mut() {
+            if let SignalSpec::Table(t) = spec {
+                t.load(base).map_err(|p| err(format!("signal '{name}': {p}")))?;
+            }
+        }
         sys.check_experiment()?;
         Ok(sys)
     }

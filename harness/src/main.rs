@@ -36,6 +36,51 @@ enum AlgorithmArg {
     GaussSeidel,
 }
 
+/// Options of a single-FMU run (`harness run X.fmu`), named as `fmpy simulate`'s.
+#[derive(clap::Args)]
+struct FmuRunArgs {
+    /// Start time (s; default the FMU's DefaultExperiment, else 0)
+    #[arg(long, value_name = "S")]
+    start: Option<f64>,
+    /// CSV input (`time`, then columns named as the FMU's inputs), interpolated as FMPy does:
+    /// linear, held outside the record, a repeated time a step
+    #[arg(long, value_name = "CSV")]
+    input_file: Option<PathBuf>,
+    /// The results CSV (default <fmu stem>.csv in --out or the current directory)
+    #[arg(long, value_name = "CSV")]
+    output_file: Option<PathBuf>,
+    /// Variables to record (default: every output)
+    #[arg(long, num_args = 1.., value_name = "NAME")]
+    output_variables: Vec<String>,
+    /// Start values and parameters: NAME VALUE NAME VALUE ...
+    #[arg(long, num_args = 2.., value_names = ["NAME", "VALUE"])]
+    start_values: Vec<String>,
+}
+
+impl FmuRunArgs {
+    fn given(&self) -> Option<&'static str> {
+        if self.start.is_some() {
+            Some("--start")
+        } else if self.input_file.is_some() {
+            Some("--input-file")
+        } else if self.output_file.is_some() {
+            Some("--output-file")
+        } else if !self.output_variables.is_empty() {
+            Some("--output-variables")
+        } else if !self.start_values.is_empty() {
+            Some("--start-values")
+        } else {
+            None
+        }
+    }
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AnnotateArg {
+    /// OMSimulator's fixed-step master annotation (org.openmodelica), which its command line needs
+    Omsimulator,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Show an FMU's model description: capabilities, parameters, inputs and outputs with units.
@@ -75,19 +120,32 @@ enum Command {
         /// search path, see --fmu-path)
         #[arg(long, value_name = "FMU")]
         terrain_fmu: Option<PathBuf>,
+        /// The signal FMU that replaces constant, sine, ramp and table sources (default:
+        /// Signal.fmu on the FMU search path)
+        #[arg(long, value_name = "FMU")]
+        signal_fmu: Option<PathBuf>,
+        /// Also write a tool's own annotation (not SSP 1.0; the default is the standard only):
+        /// `omsimulator` adds the fixed-step master OMSimulator's command line requires
+        #[arg(long, value_enum)]
+        annotate: Vec<AnnotateArg>,
         /// Override an instance parameter or a signal key (as for `run`). Repeatable.
         #[arg(long = "set", value_name = "COMPONENT.KEY=VALUE")]
         sets: Vec<String>,
     },
     /// Run a system: writes the results CSV (FMPy-compatible) and a summary (TOML).
+    ///
+    /// SYSTEM is a system file (TOML), an SSP 1.0 package (.ssp: its components, connections,
+    /// parameter bindings and default experiment; --set and --step as for a system file) or one
+    /// FMU (.fmu: run alone as `fmpy simulate` does, with --start, --stop, --step, --input-file,
+    /// --output-file, --output-variables, --start-values).
     Run {
-        /// The system description (TOML)
+        /// The system description (TOML), an SSP package (.ssp) or an FMU (.fmu)
         system: PathBuf,
         /// Directory for the CSV and summary (default: as the system file says, else the
         /// current directory, named after the system file)
         #[arg(long, short, value_name = "DIR")]
         out: Option<PathBuf>,
-        /// Override experiment.step (communication step, s)
+        /// Override experiment.step (communication step, s; for an FMU FMPy's --output-interval)
         #[arg(long, value_name = "S")]
         step: Option<f64>,
         /// Override experiment.stop (s)
@@ -103,6 +161,8 @@ enum Command {
         /// No progress bar
         #[arg(long, short)]
         quiet: bool,
+        #[command(flatten)]
+        fmu: FmuRunArgs,
     },
     /// Reproduce the thesis: Tables 4-2..4-5 and 5-1..5-8, the compaction results of section 4.7
     /// and the section 5.3 sweeps, the section 6.2 conclusions as checked statements; writes
@@ -187,6 +247,20 @@ fn main() -> ExitCode {
     }
 }
 
+/// `harness run X.fmu`: the FMU alone, FMPy's CSV.
+fn run_fmu(fmu: &std::path::Path, out: Option<PathBuf>, step: Option<f64>, stop: Option<f64>, args: FmuRunArgs, progress: bool) -> cosim::Result<()> {
+    if args.start_values.len() % 2 != 0 {
+        return Err(cosim::Error::Other("--start-values takes pairs: NAME VALUE NAME VALUE ...".into()));
+    }
+    let start_values = args.start_values.chunks(2).map(|p| (p[0].clone(), p[1].clone())).collect();
+    let options = cosim::single::Options { start: args.start, stop, step, input_file: args.input_file, outputs: args.output_variables, start_values };
+    let stem = fmu.file_stem().map_or("model".into(), |s| s.to_string_lossy().into_owned());
+    let csv = args.output_file.unwrap_or_else(|| out.unwrap_or_default().join(format!("{stem}.csv")));
+    let recording = cosim::single::run(fmu, &options, &csv, progress)?;
+    println!("results: {} ({} rows)", csv.display(), recording.rows());
+    Ok(())
+}
+
 fn run(cli: Cli) -> cosim::Result<()> {
     for lib in &cli.preload {
         cosim::fmu::preload(lib)?;
@@ -223,7 +297,7 @@ fn run(cli: Cli) -> cosim::Result<()> {
                 None => println!("no step is within {tolerance} of the finest: try finer steps"),
             }
         }
-        Command::ExportSsp { system, out: output, terrain_fmu, sets } => {
+        Command::ExportSsp { system, out: output, terrain_fmu, signal_fmu, annotate, sets } => {
             let text = std::fs::read_to_string(&system).map_err(|e| cosim::Error::Io { path: system.clone(), source: e })?;
             let sys = cosim::system::System::parse_with(&text, &system, &sets)?;
             let out =
@@ -232,12 +306,30 @@ fn run(cli: Cli) -> cosim::Result<()> {
                 Some(p) => p,
                 None => cosim::fmu::locate::find(std::path::Path::new("Terrain.fmu")).map_err(cosim::Error::Other)?,
             };
-            cosim::ssp::export(&sys, &terrain_fmu, &out)?;
+            let signal_fmu = signal_fmu.or_else(|| cosim::fmu::locate::find(std::path::Path::new("Signal.fmu")).ok());
+            let options = cosim::ssp::Options { terrain_fmu, signal_fmu, annotate_omsimulator: annotate.iter().any(|a| matches!(a, AnnotateArg::Omsimulator)) };
+            cosim::ssp::export_with(&sys, &options, &out)?;
             println!("{}", out.display());
         }
-        Command::Run { system, out, step, stop, algorithm, sets, quiet } => {
-            let text = std::fs::read_to_string(&system).map_err(|e| cosim::Error::Io { path: system.clone(), source: e })?;
-            let mut sys = cosim::system::System::parse_with(&text, &system, &sets)?;
+        Command::Run { system, out, step, stop, algorithm, sets, quiet, fmu } => {
+            let is = |ext: &str| system.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext));
+            if is("fmu") {
+                return run_fmu(&system, out, step, stop, fmu, !quiet);
+            }
+            if let Some(flag) = fmu.given() {
+                return Err(cosim::Error::Other(format!("{flag} applies to a single FMU (harness run X.fmu), not to {}", system.display())));
+            }
+            // An SSP package: its FMUs stay unpacked while `_package` lives.
+            let (mut sys, _package) = if is("ssp") {
+                let package = cosim::ssp_import::load(&system, &sets, step)?;
+                for w in &package.warnings {
+                    eprintln!("warning: {w}");
+                }
+                (package.system.clone(), Some(package))
+            } else {
+                let text = std::fs::read_to_string(&system).map_err(|e| cosim::Error::Io { path: system.clone(), source: e })?;
+                (cosim::system::System::parse_with(&text, &system, &sets)?, None)
+            };
             if let Some(h) = step {
                 sys.experiment.step = h;
             }

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 
 /// Every FMU `cargo xtask fmu` packages.
-pub const SHIPPED_FMUS: &[&str] = &["Seat", "Ride", "Terrain", "Compaction"];
+pub const SHIPPED_FMUS: &[&str] = &["Seat", "Ride", "Terrain", "Compaction", "Signal"];
 
 pub fn fmu_path(name: &str) -> PathBuf {
     let dir = std::env::var_os("FMU_DIR").map(PathBuf::from).unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));

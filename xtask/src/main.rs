@@ -20,6 +20,7 @@ fn fmus() -> Vec<Fmu> {
         Fmu { name: fmu_seat::SeatFmu::NAME, package: "fmu-seat-export", library: "seat_fmu", write: write_fmu::<fmu_seat::SeatFmu> },
         Fmu { name: fmu_ride::RideFmu::NAME, package: "fmu-ride-export", library: "ride_fmu", write: write_fmu::<fmu_ride::RideFmu> },
         Fmu { name: fmu_terrain::TerrainFmu::NAME, package: "fmu-terrain-export", library: "terrain_fmu", write: write_fmu::<fmu_terrain::TerrainFmu> },
+        Fmu { name: fmu_signal::SignalFmu::NAME, package: "fmu-signal-export", library: "signal_fmu", write: write_fmu::<fmu_signal::SignalFmu> },
         Fmu { name: fmu_compaction::CompactionFmu::NAME, package: "fmu-compaction-export", library: "compaction_fmu", write: write_fmu::<fmu_compaction::CompactionFmu> },
     ]
 }
