@@ -334,8 +334,8 @@ fn signal_components(name: &str, spec: &SignalSpec) -> std::result::Result<Vec<(
                 .map(|(col, ys)| {
                     let mut p = vec![kind(fmu_signal::KIND_TABLE), ("n".to_string(), Value::Integer(ys.len() as i32))];
                     for (i, (t, y)) in data.time.iter().zip(ys).enumerate() {
-                        p.push(r(&format!("t[{}]", i + 1), *t));
-                        p.push(r(&format!("y[{}]", i + 1), *y));
+                        p.push(r(&format!("t{}", i + 1), *t));
+                        p.push(r(&format!("y{}", i + 1), *y));
                     }
                     let component: String = format!("{name}_{col}").chars().map(|c| if c.is_alphanumeric() || c == '_' { c } else { '_' }).collect();
                     (component, Some(col.clone()), p)

@@ -73,5 +73,61 @@ fn analytic_signals_cannot_be_exported() {
     let text = "[experiment]\nstop = 1.0\nstep = 0.01\n[signals.s]\nkind = \"sine\"\namplitude = 1.0\nfrequency = 1.0\n";
     let sys = System::parse(text, std::path::Path::new("sine.toml")).unwrap();
     let e = cosim::ssp::export(&sys, std::path::Path::new("Terrain.fmu"), &scratch().join("sine.ssp")).err().unwrap().to_string();
-    assert!(e.contains("signal 's' is a built-in analytic source with no FMU"), "{e}");
+    assert!(e.contains("signal 's' is a built-in analytic source: give the signal FMU"), "{e}");
+}
+
+/// The compaction scenario (its constant ground is a Signal.fmu component in the package) run by
+/// libcosim equals the harness's Jacobi run of the system file; the OMSimulator annotation is
+/// written only when asked for, and libcosim ignores it.
+#[test]
+fn libcosim_runs_the_exported_compaction_scenario_to_the_same_result() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../harness/scenarios/compaction.toml");
+    let mut sys = System::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    sys.experiment.stop = 0.3;
+    sys.experiment.algorithm = cosim::system::Algorithm::Jacobi;
+    sys.output.statistics_from = None;
+    sys.output.evaluate.clear();
+    let ours = cosim::run::run(&sys, None, false, false).unwrap().recording;
+    let ours_z = *ours.column("compaction.drum.z").unwrap().last().unwrap();
+    let ours_a = *ours.column("seat.operator.a").unwrap().last().unwrap();
+    let mut options = cosim::ssp::Options { terrain_fmu: project_fmu("Terrain"), signal_fmu: Some(project_fmu("Signal")), annotate_omsimulator: false };
+    let plain = scratch().join("compaction-plain.ssp");
+    cosim::ssp::export_with(&sys, &options, &plain).unwrap_or_else(|e| panic!("{e}"));
+    options.annotate_omsimulator = true;
+    let ssp = scratch().join("compaction-oms.ssp");
+    cosim::ssp::export_with(&sys, &options, &ssp).unwrap_or_else(|e| panic!("{e}"));
+    let ssd = |p: &std::path::Path| {
+        let mut z = zip::ZipArchive::new(std::fs::File::open(p).unwrap()).unwrap();
+        std::io::read_to_string(z.by_name("SystemStructure.ssd").unwrap()).unwrap()
+    };
+    assert!(!ssd(&plain).contains("org.openmodelica"), "standard only by default");
+    let annotated = ssd(&ssp);
+    assert!(annotated.contains(r#"<ssc:Annotation type="org.openmodelica">"#) && annotated.contains(r#"<oms:FixedStepMaster description="oms-ma" stepSize="0.0001""#), "{annotated}");
+    let script = format!(
+        r#"
+from libcosimpy.CosimLogging import log_output_level, CosimLogLevel
+log_output_level(CosimLogLevel.ERROR)
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimObserver import CosimObserver
+ex = CosimExecution.from_ssp_file(ssp_path="{}", step_size=100000)
+obs = CosimObserver.create_last_value()
+ex.add_observer(obs)
+c = ex.slave_index_from_instance_name("compaction")
+s = ex.slave_index_from_instance_name("seat")
+rc = {{v.name.decode(): v.reference for v in ex.slave_variables(c)}}
+rs = {{v.name.decode(): v.reference for v in ex.slave_variables(s)}}
+ex.simulate_until(target_time=300000000)
+print(repr(obs.last_real_values(c, [rc["drum.z"]])[0]))
+print(repr(obs.last_real_values(s, [rs["operator.a"]])[0]))
+"#,
+        ssp.display()
+    );
+    let o = std::process::Command::new(python()).args(["-c", &script]).output().unwrap();
+    assert!(o.status.success(), "libcosimpy failed (pip install libcosimpy):\n{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let lines: Vec<f64> = stdout.lines().rev().take(2).map(|l| l.trim().parse().unwrap_or_else(|_| panic!("libcosim printed {stdout}"))).collect();
+    let (theirs_a, theirs_z) = (lines[0], lines[1]);
+    assert!(ours_z.abs() > 1e-5 && ours_a.abs() > 1e-3, "the drum and the operator move: {ours_z} {ours_a}");
+    assert!((theirs_z - ours_z).abs() <= 1e-12 * ours_z.abs(), "drum.z: libcosim {theirs_z} vs harness {ours_z}");
+    assert!((theirs_a - ours_a).abs() <= 1e-12 * ours_a.abs(), "operator.a: libcosim {theirs_a} vs harness {ours_a}");
 }

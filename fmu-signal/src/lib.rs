@@ -56,7 +56,7 @@ fn isclose(a: f64, b: f64) -> bool {
     a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
-/// Samples the FMU can hold (`t[1]`.., `y[1]`..; `n` of them used).
+/// Samples the FMU can hold (`t1`.., `y1`..; `n` of them used).
 pub const TABLE_CAPACITY: usize = 256;
 
 pub const KIND_CONSTANT: i32 = 0;
@@ -112,7 +112,7 @@ impl SignalFmu {
             KIND_TABLE => {
                 let n = usize::try_from(self.n).ok().filter(|n| (1..=TABLE_CAPACITY).contains(n)).ok_or_else(|| format!("n = {} is invalid: allowed 1..={TABLE_CAPACITY} samples for kind = 3 (table)", self.n))?;
                 if let Some(i) = (1..n).find(|&i| self.t[i] < self.t[i - 1]) {
-                    return Err(format!("t[{}] = {} is before t[{i}] = {}: the table's times must not decrease", i + 1, self.t[i], self.t[i - 1]));
+                    return Err(format!("t{} = {} is before t{i} = {}: the table's times must not decrease", i + 1, self.t[i], self.t[i - 1]));
                 }
                 let (y, dy) = interpolate(&self.t[..n], &self.y[..n], t);
                 [y, dy]
@@ -135,12 +135,12 @@ fn y_set<const I: usize>(m: &mut SignalFmu, v: f64) {
     m.y[I] = v;
 }
 
-/// The table's parameters, FMI's array names with 1-based indices (t[1] is sample 0).
+/// The table's parameters, 1-based like FMI array names (t1 is sample 0; fmi2-slave allows no brackets).
 macro_rules! table_variables {
     ($($i:literal)*) => {
         vec![
-            $(Variable::parameter(concat!("t[", $i, "]"), "table: sample time", t_get::<{ $i - 1 }>, t_set::<{ $i - 1 }>).unit("s"),)*
-            $(Variable::parameter(concat!("y[", $i, "]"), "table: sample value", y_get::<{ $i - 1 }>, y_set::<{ $i - 1 }>),)*
+            $(Variable::parameter(concat!("t", $i), "table: sample time", t_get::<{ $i - 1 }>, t_set::<{ $i - 1 }>).unit("s"),)*
+            $(Variable::parameter(concat!("y", $i), "table: sample value", y_get::<{ $i - 1 }>, y_set::<{ $i - 1 }>),)*
         ]
     };
 }
@@ -158,7 +158,7 @@ communication time `t` (absolute simulation time):
 - `kind = 1` sine: `y = offset + amplitude sin(2 pi frequency (t - delay) + phase)` for
   `t >= delay`, else `offset + amplitude sin(phase)` (then `dy = 0`);
 - `kind = 2` ramp: `y = offset + slope t`, `dy = slope`;
-- `kind = 3` table: `n` samples `(t[i], y[i])`, times not decreasing, interpolated linearly as
+- `kind = 3` table: `n` samples `(t<i>, y<i>)`, i = 1..n, times not decreasing, interpolated linearly as
   `w0 y0 + w1 y1` (`w0 = (t1 - t)/(t1 - t0)`, `w1 = 1 - w0`), the first and last values held
   outside, a repeated time a step (the later sample from that time on); `dy` is the segment's
   slope. The same rule as FMPy's input interpolation.
@@ -229,7 +229,7 @@ mod tests {
         m.do_step(0.0, 0.5).unwrap();
         assert_eq!(m.out, [0.75 * 1.0 + 0.25 * 3.0, 1.0]);
         m.t[1] = -1.0;
-        assert!(m.evaluate(0.0).unwrap_err().contains("t[2] = -1 is before t[1] = 0"));
+        assert!(m.evaluate(0.0).unwrap_err().contains("t2 = -1 is before t1 = 0"));
         m.n = 0;
         assert!(m.evaluate(0.0).unwrap_err().contains("n = 0 is invalid"));
     }
@@ -238,6 +238,6 @@ mod tests {
     fn the_variable_table_names_every_sample() {
         let vars = SignalFmu::variables();
         assert_eq!(vars.len(), 9 + 2 * TABLE_CAPACITY + 2);
-        assert!(vars.iter().any(|v| v.name == "t[256]") && vars.iter().any(|v| v.name == "y[1]"));
+        assert!(vars.iter().any(|v| v.name == "t256") && vars.iter().any(|v| v.name == "y1"));
     }
 }

@@ -47,12 +47,11 @@ impl Instance {
         let component =
             unsafe { (fmu.api.instantiate)(c_name.as_ptr(), f::fmi2Type_fmi2CoSimulation, c_guid.as_ptr(), c_uri.as_ptr(), &*callbacks, 0, verbose as i32) };
         if component.is_null() {
-            return Err(Error::Fmi {
-                instance: name.to_string(),
-                function: "fmi2Instantiate",
-                status: "NULL (instantiation failed)".into(),
-                log: log.take_recent(),
-            });
+            let mut recent = log.take_recent();
+            if super::python::is_pythonfmu(resource_uri) {
+                recent.push(super::python::instantiate_hint());
+            }
+            return Err(Error::Fmi { instance: name.to_string(), function: "fmi2Instantiate", status: "NULL (instantiation failed)".into(), log: recent });
         }
         Ok(Instance { name: name.to_string(), component, _callbacks: callbacks, log, fatal: Cell::new(false), fmu })
     }

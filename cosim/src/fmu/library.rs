@@ -65,15 +65,23 @@ impl Fmi2Api {
             return Err(lib_err("the FMU has no binary for this platform (binaries/linux64/<modelIdentifier>.so is missing)".into()));
         }
         // SAFETY: loading an FMU binary runs its initialisers: that is what importing an FMU means.
-        let library = unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }.map_err(|e| {
-            let text = e.to_string();
-            let hint = if text.contains("undefined symbol: Py") || text.contains("undefined symbol: _Py") {
-                "; this FMU expects the Python runtime in the process (needsExecutionTool): run with --preload <path to libpython3.X.so>"
-            } else {
-                ""
-            };
-            lib_err(format!("cannot load the library: {text}{hint}"))
-        })?;
+        let open = || unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) };
+        let needs_python = |text: &str| text.contains("undefined symbol: Py") || text.contains("undefined symbol: _Py");
+        let library = match open() {
+            Ok(l) => l,
+            // The Python runtime is missing from the process (pythonfmu): find it, load it, retry.
+            Err(e) if needs_python(&e.to_string()) => {
+                let text = e.to_string();
+                let (lib, exe, _) = super::python::find_libpython()
+                    .map_err(|tried| lib_err(format!("cannot load the library: {text}; this FMU needs the Python runtime and none was found ({tried}): run with --preload <path to libpython3.X.so>")))?;
+                preload(&lib)?;
+                eprintln!("note: {} needs the Python runtime: loaded {} (of {exe}; --preload overrides)", path.display(), lib.display());
+                // SAFETY: as above.
+                unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }
+                    .map_err(|e| lib_err(format!("cannot load the library even with {} loaded: {e}; run with --preload <path to the libpython3.X.so it was built for>", lib.display())))?
+            }
+            Err(e) => return Err(lib_err(format!("cannot load the library: {e}"))),
+        };
         fn sym<T: Copy>(lib: &libloading::os::unix::Library, name: &str) -> Option<T> {
             let mut cname = name.as_bytes().to_vec();
             cname.push(0);

@@ -8,6 +8,7 @@ pub mod instance;
 pub mod library;
 pub mod locate;
 pub mod logger;
+pub mod python;
 
 pub use description::{Causality, ModelDescription, ScalarVariable, VarType, Variability};
 pub use instance::{Instance, StepOutcome};
