@@ -33,6 +33,8 @@ fn the_exported_compaction_scenario_runs_from_its_package_to_the_last_digit() {
     sys.experiment.stop = 0.3;
     sys.output.statistics_from = None;
     sys.output.evaluate.clear();
+    // SSP has no recording interval: record every step on both sides.
+    sys.output.every = None;
     let ours = run(&sys);
     let ssp = scratch().join("compaction.ssp");
     let options = cosim::ssp::Options { terrain_fmu: project_fmu("Terrain"), signal_fmu: Some(project_fmu("Signal")), annotate_omsimulator: false };
