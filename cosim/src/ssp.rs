@@ -302,7 +302,9 @@ fn value_type(v: &Value) -> VarType {
 /// The signal-FMU components of a built-in source: (component, the source's port it carries as
 /// `y` when renamed, parameters). Every parameter the kind uses is written, so the component does
 /// not depend on the FMU's start values.
-fn signal_components(name: &str, spec: &SignalSpec) -> std::result::Result<Vec<(String, Option<String>, Vec<(String, Value)>)>, String> {
+type SignalComponent = (String, Option<String>, Vec<(String, Value)>);
+
+fn signal_components(name: &str, spec: &SignalSpec) -> std::result::Result<Vec<SignalComponent>, String> {
     let r = |k: &str, v: f64| (k.to_string(), Value::Real(v));
     let kind = |k: i32| ("kind".to_string(), Value::Integer(k));
     let one = |p: Vec<(String, Value)>| Ok(vec![(name.to_string(), None, p)]);

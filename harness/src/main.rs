@@ -249,7 +249,7 @@ fn main() -> ExitCode {
 
 /// `harness run X.fmu`: the FMU alone, FMPy's CSV.
 fn run_fmu(fmu: &std::path::Path, out: Option<PathBuf>, step: Option<f64>, stop: Option<f64>, args: FmuRunArgs, progress: bool) -> cosim::Result<()> {
-    if args.start_values.len() % 2 != 0 {
+    if !args.start_values.len().is_multiple_of(2) {
         return Err(cosim::Error::Other("--start-values takes pairs: NAME VALUE NAME VALUE ...".into()));
     }
     let start_values = args.start_values.chunks(2).map(|p| (p[0].clone(), p[1].clone())).collect();
