@@ -9,6 +9,7 @@ pub mod library;
 pub mod locate;
 pub mod logger;
 pub mod proxy;
+pub mod python;
 
 pub use description::{Causality, ModelDescription, ScalarVariable, VarType, Variability};
 pub use instance::{Instance, StepOutcome};
