@@ -22,7 +22,8 @@ fn compaction_under_the_vehicle_keeps_the_stand_alone_regime_and_peak_force() {
     let text = full.split("[[output.evaluate]]").next().unwrap().replace("stop = 14.0", "stop = 3.0").replace("statistics_from = 5.0", "statistics_from = 1.0");
     assert!(text.contains("stop = 3.0"), "compaction.toml's stop time line changed: update this test");
     for (eps, regime) in [(0.34, 1.0), (0.72, 2.0), (0.87, 3.0)] {
-        let sets = [format!("compaction.eps={eps}")];
+        // The stand-alone model holds one soil column: compare with the stationary soil.
+        let sets = [format!("compaction.eps={eps}"), "compaction.soil.model=0".to_string()];
         let system = System::parse_with(&text, &path, &sets).unwrap_or_else(|e| panic!("{e}"));
         let out = cosim::run::run(&system, None, false, false).unwrap_or_else(|e| panic!("{e}"));
         let time = out.recording.time();
