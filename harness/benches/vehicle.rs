@@ -72,5 +72,19 @@ fn boundary(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, boundary, transit, compaction);
+/// modelDescription.xml of 100 000 parameters (14 MB), as the hostile-archive test builds it:
+/// the importer's parse must stay well under a second (issue: it was quadratic, then 0.67 s).
+fn description(c: &mut Criterion) {
+    let mut xml = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"Many\" guid=\"{many}\">\n  <CoSimulation modelIdentifier=\"Many\"/>\n  <ModelVariables>\n");
+    for k in 1..=100_000 {
+        xml += &format!("    <ScalarVariable name=\"block{}.p{k}\" valueReference=\"{k}\" causality=\"parameter\" variability=\"fixed\"><Real start=\"{k}.5\" unit=\"m\"/></ScalarVariable>\n", k % 100);
+    }
+    xml += "  </ModelVariables>\n  <ModelStructure/>\n</fmiModelDescription>\n";
+    let mut g = c.benchmark_group("model description");
+    g.sample_size(10);
+    g.bench_function("parse 100 000 variables", |b| b.iter(|| black_box(cosim::fmu::description::ModelDescription::parse(&xml, "many").unwrap().variables.len())));
+    g.finish();
+}
+
+criterion_group!(benches, boundary, transit, compaction, description);
 criterion_main!(benches);

@@ -6,7 +6,9 @@
 //! an incomplete Outputs list) becomes a warning so the FMU still loads.
 
 use crate::error::{Error, Result};
-use quick_xml::events::{BytesStart, Event};
+use quick_xml::events::attributes::Attributes;
+use quick_xml::events::Event;
+use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -152,47 +154,63 @@ impl ModelDescription {
     }
 }
 
-/// Element attributes as owned strings: a handful per element, so a list (no hashing, one
-/// allocation) rather than a map.
+/// Element attributes, borrowed from the document where it has no escapes: a handful per
+/// element, so a list (no hashing, one allocation per element) rather than a map. A 100 000
+/// variable description allocated two strings per attribute before, and spent half its parse
+/// time in malloc and free.
 #[derive(Default)]
-struct Attrs(Vec<(String, String)>);
+struct Attrs<'a>(Vec<(&'a str, Cow<'a, str>)>);
 
-impl Attrs {
-    fn get(&self, key: &str) -> Option<&String> {
-        self.0.iter().find(|(k, _)| k == key).map(|(_, v)| v)
+impl Attrs<'_> {
+    fn get(&self, key: &str) -> Option<&str> {
+        self.0.iter().find(|(k, _)| *k == key).map(|(_, v)| v.as_ref())
+    }
+    fn owned(&self, key: &str) -> Option<String> {
+        self.get(key).map(str::to_string)
     }
 }
 
 #[derive(Default)]
-struct RawVariable {
-    attrs: Attrs,
+struct RawVariable<'a> {
+    attrs: Attrs<'a>,
     line: usize,
-    ty: Option<(VarType, Attrs)>,
+    ty: Option<(VarType, Attrs<'a>)>,
 }
 
 #[derive(Default)]
-struct Raw {
-    root: Option<Attrs>,
-    co_simulation: Option<Attrs>,
+struct Raw<'a> {
+    root: Option<Attrs<'a>>,
+    co_simulation: Option<Attrs<'a>>,
     model_exchange: bool,
-    default_experiment: Option<Attrs>,
+    default_experiment: Option<Attrs<'a>>,
     /// SimpleType name -> (type, attributes of the type element)
-    simple_types: HashMap<String, (VarType, Attrs)>,
+    simple_types: HashMap<String, (VarType, Attrs<'a>)>,
     /// Enumeration SimpleType name -> its item values.
     enumeration_items: HashMap<String, Vec<i64>>,
-    variables: Vec<RawVariable>,
-    outputs: Option<Vec<(Attrs, usize)>>,
-    derivatives: Vec<(Attrs, usize)>,
-    initial_unknowns: Option<Vec<(Attrs, usize)>>,
+    variables: Vec<RawVariable<'a>>,
+    outputs: Option<Vec<(Attrs<'a>, usize)>>,
+    derivatives: Vec<(Attrs<'a>, usize)>,
+    initial_unknowns: Option<Vec<(Attrs<'a>, usize)>>,
     log_categories: Vec<String>,
 }
 
-fn attrs_of(e: &BytesStart, line: usize) -> std::result::Result<Attrs, String> {
-    let mut out = Attrs::default();
-    for a in e.attributes() {
+/// `part` as a slice of `whole` when it lies inside it (no UTF-8 validation: `whole` is valid,
+/// and `get` checks the boundaries). The reader reads from the document without copying, so
+/// its events and their attributes lie inside it.
+fn inside<'a>(whole: &'a str, part: &[u8]) -> Option<&'a str> {
+    let start = (part.as_ptr() as usize).checked_sub(whole.as_ptr() as usize)?;
+    whole.get(start..start.checked_add(part.len())?)
+}
+
+fn attrs_of<'a>(text: &'a str, name_len: usize, line: usize) -> std::result::Result<Attrs<'a>, String> {
+    let mut out = Attrs(Vec::with_capacity(6));
+    for a in Attributes::new(text, name_len) {
         let a = a.map_err(|e| format!("malformed attribute near line {line}: {e}"))?;
-        let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
-        let value = a.unescape_value().map_err(|e| format!("malformed attribute '{key}' near line {line}: {e}"))?.into_owned();
+        let key = inside(text, a.key.as_ref()).ok_or_else(|| format!("malformed attribute name near line {line}"))?;
+        let value = match inside(text, &a.value) {
+            Some(v) if !v.contains('&') => Cow::Borrowed(v),
+            _ => a.unescape_value().map_err(|e| format!("malformed attribute '{key}' near line {line}: {e}"))?,
+        };
         out.0.push((key, value));
     }
     Ok(out)
@@ -210,11 +228,11 @@ fn var_type(tag: &str) -> Option<VarType> {
 }
 
 /// First pass: XML events into raw attribute maps, with the element path as context.
-fn read_raw(xml: &str) -> std::result::Result<Raw, String> {
+fn read_raw(xml: &str) -> std::result::Result<Raw<'_>, String> {
     let mut reader = quick_xml::Reader::from_str(xml);
     reader.config_mut().check_end_names = true;
     let mut raw = Raw::default();
-    let mut stack: Vec<String> = Vec::new();
+    let mut stack: Vec<&str> = Vec::new();
     let mut simple_type_name: Option<String> = None;
     // Line numbers for messages, counted from the previous position on (positions only grow), so
     // the whole file is scanned once: counting from the start per element was quadratic.
@@ -239,7 +257,7 @@ fn read_raw(xml: &str) -> std::result::Result<Raw, String> {
             Event::Empty(e) => (e, true),
             Event::End(_) => {
                 let tag = stack.pop();
-                if tag.as_deref() == Some("SimpleType") {
+                if tag == Some("SimpleType") {
                     simple_type_name = None;
                 }
                 continue;
@@ -248,17 +266,19 @@ fn read_raw(xml: &str) -> std::result::Result<Raw, String> {
             _ => continue,
         };
         let line = line_at(pos);
-        let tag = String::from_utf8_lossy(e.name().as_ref()).into_owned();
-        let parent = stack.last().map(String::as_str);
-        let attrs = attrs_of(e, line)?;
-        match (parent, tag.as_str()) {
+        let text = inside(xml, e).ok_or_else(|| format!("line {line}: internal: an element outside the document"))?;
+        let name_len = e.name().as_ref().len();
+        let tag = text.get(..name_len).ok_or_else(|| format!("line {line}: malformed element name"))?;
+        let parent = stack.last().copied();
+        let attrs = attrs_of(text, name_len, line)?;
+        match (parent, tag) {
             (None, "fmiModelDescription") => raw.root = Some(attrs),
             (None, other) => return Err(format!("the root element is <{other}>, not <fmiModelDescription>")),
             (Some("fmiModelDescription"), "CoSimulation") => raw.co_simulation = Some(attrs),
             (Some("fmiModelDescription"), "ModelExchange") => raw.model_exchange = true,
             (Some("fmiModelDescription"), "DefaultExperiment") => raw.default_experiment = Some(attrs),
-            (Some("LogCategories"), "Category") => raw.log_categories.extend(attrs.get("name").cloned()),
-            (Some("TypeDefinitions"), "SimpleType") => simple_type_name = attrs.get("name").cloned(),
+            (Some("LogCategories"), "Category") => raw.log_categories.extend(attrs.owned("name")),
+            (Some("TypeDefinitions"), "SimpleType") => simple_type_name = attrs.owned("name"),
             (Some("Enumeration"), "Item") => {
                 if let (Some(name), Some(v)) = (&simple_type_name, attrs.get("value")) {
                     let v = v.trim().parse::<i64>().map_err(|_| format!("line {line}: enumeration '{name}': item value=\"{v}\" is not an integer"))?;
@@ -300,8 +320,8 @@ fn read_raw(xml: &str) -> std::result::Result<Raw, String> {
     Ok(raw)
 }
 
-fn parse_bool(attrs: &Attrs, key: &str, what: &str) -> std::result::Result<bool, String> {
-    match attrs.get(key).map(String::as_str) {
+fn parse_bool(attrs: &Attrs<'_>, key: &str, what: &str) -> std::result::Result<bool, String> {
+    match attrs.get(key) {
         None => Ok(false),
         Some("true") | Some("1") => Ok(true),
         Some("false") | Some("0") => Ok(false),
@@ -309,11 +329,11 @@ fn parse_bool(attrs: &Attrs, key: &str, what: &str) -> std::result::Result<bool,
     }
 }
 
-fn parse_f64(attrs: &Attrs, key: &str, what: &str) -> std::result::Result<Option<f64>, String> {
+fn parse_f64(attrs: &Attrs<'_>, key: &str, what: &str) -> std::result::Result<Option<f64>, String> {
     attrs.get(key).map(|s| s.trim().parse::<f64>().map_err(|_| format!("{what}: {key}=\"{s}\" is not a number"))).transpose()
 }
 
-fn parse_unknowns(list: &[(Attrs, usize)], section: &str, n: usize) -> std::result::Result<Vec<Unknown>, String> {
+fn parse_unknowns(list: &[(Attrs<'_>, usize)], section: &str, n: usize) -> std::result::Result<Vec<Unknown>, String> {
     let index_ok = |i: usize, line: usize| {
         if i == 0 || i > n {
             Err(format!("line {line}: ModelStructure/{section}: index {i} is outside 1..={n} (the number of ScalarVariables)"))
@@ -348,17 +368,17 @@ fn parse_unknowns(list: &[(Attrs, usize)], section: &str, n: usize) -> std::resu
 }
 
 /// Second pass: typed values and the checks of the standard that a master relies on.
-fn build(raw: Raw) -> std::result::Result<ModelDescription, String> {
+fn build(raw: Raw<'_>) -> std::result::Result<ModelDescription, String> {
     let root = raw.root.expect("checked in read_raw");
-    let fmi_version = root.get("fmiVersion").cloned().ok_or("<fmiModelDescription> has no fmiVersion attribute")?;
+    let fmi_version = root.owned("fmiVersion").ok_or("<fmiModelDescription> has no fmiVersion attribute")?;
     match fmi_version.trim() {
         "2.0" => {}
         v if v.starts_with('1') => return Err(format!("fmiVersion=\"{v}\": FMI 1.0 is not supported; this harness imports FMI 2.0 co-simulation FMUs")),
         v if v.starts_with('3') => return Err(format!("fmiVersion=\"{v}\": FMI 3.0 is not supported; this harness imports FMI 2.0 co-simulation FMUs")),
         v => return Err(format!("fmiVersion=\"{v}\" is not FMI 2.0")),
     }
-    let model_name = root.get("modelName").cloned().ok_or("<fmiModelDescription> has no modelName attribute")?;
-    let guid = root.get("guid").cloned().ok_or("<fmiModelDescription> has no guid attribute")?;
+    let model_name = root.owned("modelName").ok_or("<fmiModelDescription> has no modelName attribute")?;
+    let guid = root.owned("guid").ok_or("<fmiModelDescription> has no guid attribute")?;
     let cs = match raw.co_simulation {
         Some(a) => a,
         None if raw.model_exchange => {
@@ -367,7 +387,7 @@ fn build(raw: Raw) -> std::result::Result<ModelDescription, String> {
         None => return Err(format!("'{model_name}' declares neither <CoSimulation> nor <ModelExchange>")),
     };
     let what = "<CoSimulation>";
-    let model_identifier = cs.get("modelIdentifier").cloned().ok_or("<CoSimulation> has no modelIdentifier attribute")?;
+    let model_identifier = cs.owned("modelIdentifier").ok_or("<CoSimulation> has no modelIdentifier attribute")?;
     if model_identifier.is_empty() || model_identifier.contains(['/', '\\']) || model_identifier.contains("..") {
         return Err(format!("<CoSimulation> modelIdentifier=\"{model_identifier}\" is not a valid library name"));
     }
@@ -402,66 +422,67 @@ fn build(raw: Raw) -> std::result::Result<ModelDescription, String> {
 
     let mut warnings = Vec::new();
     let mut variables = Vec::with_capacity(raw.variables.len());
-    let mut names = HashSet::new();
+    let mut names: HashSet<&str> = HashSet::with_capacity(raw.variables.len());
     for (i, rv) in raw.variables.iter().enumerate() {
         let line = rv.line;
-        let name = rv.attrs.get("name").cloned().ok_or_else(|| format!("line {line}: ScalarVariable #{} has no name", i + 1))?;
-        let what = format!("line {line}: variable '{name}'");
-        if !names.insert(name.clone()) {
-            return Err(format!("{what}: the name is used by more than one ScalarVariable"));
+        let name = rv.attrs.get("name").ok_or_else(|| format!("line {line}: ScalarVariable #{} has no name", i + 1))?;
+        // Formatted only for a message: one format per variable was a tenth of the parse.
+        let what = || format!("line {line}: variable '{name}'");
+        if !names.insert(name) {
+            return Err(format!("{}: the name is used by more than one ScalarVariable", what()));
         }
-        let vr_text = rv.attrs.get("valueReference").ok_or_else(|| format!("{what} has no valueReference"))?;
-        let value_reference = vr_text.trim().parse::<u32>().map_err(|_| format!("{what}: valueReference=\"{vr_text}\" is not an unsigned integer"))?;
+        let vr_text = rv.attrs.get("valueReference").ok_or_else(|| format!("{} has no valueReference", what()))?;
+        let value_reference = vr_text.trim().parse::<u32>().map_err(|_| format!("{}: valueReference=\"{vr_text}\" is not an unsigned integer", what()))?;
         let causality = match rv.attrs.get("causality") {
             None => Causality::Local,
-            Some(s) => Causality::parse(s).ok_or_else(|| format!("{what}: causality=\"{s}\" is not an FMI 2.0 causality"))?,
+            Some(s) => Causality::parse(s).ok_or_else(|| format!("{}: causality=\"{s}\" is not an FMI 2.0 causality", what()))?,
         };
         let variability = match rv.attrs.get("variability") {
             None => Variability::Continuous,
-            Some(s) => Variability::parse(s).ok_or_else(|| format!("{what}: variability=\"{s}\" is not an FMI 2.0 variability"))?,
+            Some(s) => Variability::parse(s).ok_or_else(|| format!("{}: variability=\"{s}\" is not an FMI 2.0 variability", what()))?,
         };
         let initial = match rv.attrs.get("initial") {
             None => None,
-            Some(s) => Some(Initial::parse(s).ok_or_else(|| format!("{what}: initial=\"{s}\" is not exact, approx or calculated"))?),
+            Some(s) => Some(Initial::parse(s).ok_or_else(|| format!("{}: initial=\"{s}\" is not exact, approx or calculated", what()))?),
         };
-        let (ty, tattrs) = rv.ty.as_ref().map(|(t, a)| (*t, a)).ok_or_else(|| format!("{what} has no type element (Real, Integer, Boolean, String or Enumeration)"))?;
-        let declared_type = tattrs.get("declaredType").cloned();
+        let (ty, tattrs) = rv.ty.as_ref().map(|(t, a)| (*t, a)).ok_or_else(|| format!("{} has no type element (Real, Integer, Boolean, String or Enumeration)", what()))?;
+        let declared_type = tattrs.owned("declaredType");
         let declared = declared_type.as_ref().and_then(|d| raw.simple_types.get(d));
         if let Some(d) = &declared_type
             && declared.is_none()
         {
-            return Err(format!("{what}: declaredType=\"{d}\" is not defined in <TypeDefinitions>"));
+            return Err(format!("{}: declaredType=\"{d}\" is not defined in <TypeDefinitions>", what()));
         }
-        let inherited = |key: &str| tattrs.get(key).or_else(|| declared.and_then(|(_, a)| a.get(key))).cloned();
-        let unit = if ty == VarType::Real { inherited("unit") } else { None };
+        let inherited = |key: &str| tattrs.get(key).or_else(|| declared.and_then(|(_, a)| a.get(key)));
+        let unit = if ty == VarType::Real { inherited("unit").map(str::to_string) } else { None };
         let num = |key: &str| -> std::result::Result<Option<f64>, String> {
-            inherited(key).map(|s| s.trim().parse::<f64>().map_err(|_| format!("{what}: {key}=\"{s}\" is not a number"))).transpose()
+            inherited(key).map(|s| s.trim().parse::<f64>().map_err(|_| format!("{}: {key}=\"{s}\" is not a number", what()))).transpose()
         };
         // An enumeration's range defaults to its type's items (FMI 2.0 section 2.2.3).
         let items = declared_type.as_ref().and_then(|d| raw.enumeration_items.get(d)).filter(|_| ty == VarType::Enumeration);
         let min = num("min")?.or_else(|| items.and_then(|i| i.iter().min()).map(|&v| v as f64));
         let max = num("max")?.or_else(|| items.and_then(|i| i.iter().max()).map(|&v| v as f64));
-        let start = tattrs.get("start").cloned();
+        let start = tattrs.owned("start");
         if ty == VarType::Real && variability == Variability::Discrete && causality != Causality::Parameter {
             // Allowed by FMI 2.0; nothing to check.
         }
         if ty != VarType::Real && variability == Variability::Continuous {
-            return Err(format!("{what}: a {} variable cannot be continuous (FMI 2.0 allows that for Real only)", ty.name()));
+            return Err(format!("{}: a {} variable cannot be continuous (FMI 2.0 allows that for Real only)", what(), ty.name()));
         }
         if causality == Causality::Parameter && !matches!(variability, Variability::Fixed | Variability::Tunable) {
-            return Err(format!("{what}: a parameter must be fixed or tunable, not {}", variability.name()));
+            return Err(format!("{}: a parameter must be fixed or tunable, not {}", what(), variability.name()));
         }
         if matches!(causality, Causality::Input | Causality::Parameter) && start.is_none() {
-            return Err(format!("{what}: a {} must have a start value", causality.name()));
+            return Err(format!("{}: a {} must have a start value", what(), causality.name()));
         }
         let derivative = match tattrs.get("derivative") {
             None => None,
-            Some(s) => Some(s.trim().parse::<usize>().map_err(|_| format!("{what}: derivative=\"{s}\" is not an index"))?),
+            Some(s) => Some(s.trim().parse::<usize>().map_err(|_| format!("{}: derivative=\"{s}\" is not an index", what()))?),
         };
         variables.push(ScalarVariable {
-            name,
+            name: name.to_string(),
             value_reference,
-            description: rv.attrs.get("description").cloned(),
+            description: rv.attrs.owned("description"),
             causality,
             variability,
             initial,
@@ -511,9 +532,9 @@ fn build(raw: Raw) -> std::result::Result<ModelDescription, String> {
         fmi_version,
         model_name,
         guid,
-        description: root.get("description").cloned(),
-        generation_tool: root.get("generationTool").cloned(),
-        author: root.get("author").cloned(),
+        description: root.owned("description"),
+        generation_tool: root.owned("generationTool"),
+        author: root.owned("author"),
         co_simulation,
         has_model_exchange: raw.model_exchange,
         default_experiment,
@@ -524,4 +545,30 @@ fn build(raw: Raw) -> std::result::Result<ModelDescription, String> {
         log_categories: raw.log_categories,
         warnings,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn one_variable(attributes: &str) -> String {
+        format!(
+            "<?xml version=\"1.0\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"M\" guid=\"{{g}}\">\n<CoSimulation modelIdentifier=\"M\"/>\n<ModelVariables>\n<ScalarVariable {attributes} valueReference=\"1\" causality=\"parameter\" variability=\"fixed\"><Real start=\"1.5\" unit=\"N&#183;m\"/></ScalarVariable>\n</ModelVariables>\n<ModelStructure/>\n</fmiModelDescription>\n"
+        )
+    }
+
+    /// Attribute values are borrowed from the document unless they hold escapes: both kinds must
+    /// come out as the text they stand for.
+    #[test]
+    fn escaped_and_plain_attribute_values_read_as_their_text() {
+        let md = ModelDescription::parse(&one_variable("name=\"a&amp;b.&quot;x&quot;\" description=\"k &lt; 2, plain\""), "t").unwrap();
+        let v = &md.variables[0];
+        assert_eq!(v.name, "a&b.\"x\"");
+        assert_eq!(v.description.as_deref(), Some("k < 2, plain"));
+        assert_eq!(v.unit.as_deref(), Some("N\u{b7}m"));
+        assert_eq!((v.start.as_deref(), v.value_reference), (Some("1.5"), 1));
+        assert_eq!(md.guid, "{g}");
+        let e = ModelDescription::parse(&one_variable("name=\"p&bogus;\""), "t").unwrap_err().to_string();
+        assert!(e.contains("malformed attribute 'name' near line 5"), "{e}");
+    }
 }
