@@ -49,6 +49,8 @@ fn default_range() -> Range {
 #[derive(Debug, Clone, Serialize)]
 pub struct Figures {
     pub weighting: String,
+    /// Unit of every acceleration figure: m/s2, or rad/s2 for the rotational weighting We.
+    pub unit: &'static str,
     pub range_hz: [f64; 2],
     pub sampling_hz: f64,
     pub duration_s: f64,
@@ -66,6 +68,11 @@ pub struct Figures {
     pub crest_factor: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub a8: Option<f64>,
+    /// Which a_w A(8) was computed from: "a_w_time_domain" (the weighting filter applied to
+    /// the record, as ISO 2631-1 section 6 does) or "a_w" (band factors) when there is no
+    /// time-domain figure.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub a8_from: Option<&'static str>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub eu_verdict: Option<String>,
 }
@@ -88,10 +95,17 @@ pub fn check(spec: &EvaluateSpec, recorded: &[String]) -> std::result::Result<()
     if !recorded.iter().any(|r| r == &spec.variable) {
         return Err(format!("output.evaluate '{}': the variable is not in output.record", spec.variable));
     }
-    if let Some(h) = spec.exposure_hours
-        && !(h.is_finite() && h > 0.0 && h <= 24.0)
-    {
-        return Err(format!("output.evaluate '{}': exposure_hours = {h} must be in (0, 24] h", spec.variable));
+    if let Some(h) = spec.exposure_hours {
+        if !(h.is_finite() && h > 0.0 && h <= 24.0) {
+            return Err(format!("output.evaluate '{}': exposure_hours = {h} must be in (0, 24] h", spec.variable));
+        }
+        // Directive 2002/44/EC's A(8) is a translational seat-axis value.
+        if !matches!(spec.weighting.as_str(), "Wk" | "Wd") {
+            return Err(format!(
+                "output.evaluate '{}': exposure_hours needs weighting Wk (vertical) or Wd (horizontal); A(8) is not defined for {}",
+                spec.variable, spec.weighting
+            ));
+        }
     }
     Ok(())
 }
@@ -110,12 +124,13 @@ pub fn evaluate(spec: &EvaluateSpec, rec: &Recording, from: f64, fs: f64) -> Res
     };
     let e = evaluate_axis(x, fs, w, &config).map_err(|e| err(e.to_string()))?;
     let duration = x.len() as f64 / fs;
-    let (a8, verdict) = match spec.exposure_hours {
-        None => (None, None),
+    let (a8, a8_from, verdict) = match spec.exposure_hours {
+        None => (None, None, None),
         Some(h) => {
             let axis = spec.axis.unwrap_or(if w == Weighting::Wk { Axis::Z } else { Axis::X });
             let mut a_w = [0.0; 3];
-            a_w[axis as usize] = e.time_domain.map_or(e.a_w, |td| td.a_w);
+            let (a_w_used, from) = e.time_domain.map_or((e.a_w, "a_w"), |td| (td.a_w, "a_w_time_domain"));
+            a_w[axis as usize] = a_w_used;
             let a8 = a8_multi(&[Exposure { a_w, t: h * 3600.0 }]).map_err(|e| err(e.to_string()))?;
             let v = eu_verdict_a8(a8).map_err(|e| err(e.to_string()))?;
             let text = match v {
@@ -123,11 +138,12 @@ pub fn evaluate(spec: &EvaluateSpec, rec: &Recording, from: f64, fs: f64) -> Res
                 Verdict::ActionExceeded => "action value exceeded",
                 Verdict::LimitExceeded => "limit value exceeded",
             };
-            (Some(a8), Some(text.to_string()))
+            (Some(a8), Some(from), Some(text.to_string()))
         }
     };
     Ok(Figures {
         weighting: spec.weighting.clone(),
+        unit: if w == Weighting::We { "rad/s2" } else { "m/s2" },
         range_hz: [config.f_lo, config.f_hi],
         sampling_hz: fs,
         duration_s: duration,
@@ -138,6 +154,7 @@ pub fn evaluate(spec: &EvaluateSpec, rec: &Recording, from: f64, fs: f64) -> Res
         vdv: e.time_domain.map(|t| t.vdv),
         crest_factor: e.time_domain.map(|t| t.crest),
         a8,
+        a8_from,
         eu_verdict: verdict,
     })
 }

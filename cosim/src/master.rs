@@ -156,7 +156,6 @@ pub struct Master {
     guard_sum: Vec<f64>,
     guard: Vec<Growth>,
     pub warnings: Vec<String>,
-    verbose: Vec<bool>,
     /// Set (to the signal number) by a SIGINT/SIGTERM handler: stop at the next step.
     interrupt: Option<&'static AtomicI32>,
     /// What is being called, for a watchdog thread (`--timeout`).
@@ -229,6 +228,21 @@ pub trait Sink {
     fn row(&mut self, t: f64, values: &[f64]) -> Result<()>;
 }
 
+/// Rows streamed to a CSV file (call `finish` to rename it into place).
+impl Sink for crate::record::CsvStream {
+    fn row(&mut self, t: f64, values: &[f64]) -> Result<()> {
+        crate::record::CsvStream::row(self, t, values)
+    }
+}
+
+/// Only the summary's statistics: memory independent of the duration.
+impl Sink for crate::record::Statistics {
+    fn row(&mut self, t: f64, values: &[f64]) -> Result<()> {
+        crate::record::Statistics::row(self, t, values);
+        Ok(())
+    }
+}
+
 impl Sink for Recording {
     fn row(&mut self, t: f64, values: &[f64]) -> Result<()> {
         self.push_row(t, values);
@@ -270,12 +284,12 @@ impl Master {
                 warnings.push(format!("{name}: {w}"));
             }
         }
-        let verbose: Vec<bool> = system.instances.values().map(|s| s.verbose).collect();
+        let logging = system.instance_logging(&descriptions)?;
         let mut instances = Vec::new();
-        for (((name, fmu), v), spec) in resolved.instance_names.iter().zip(&fmus).zip(&verbose).zip(system.instances.values()) {
+        for (((name, fmu), log), spec) in resolved.instance_names.iter().zip(&fmus).zip(logging).zip(system.instances.values()) {
             instances.push(match fmu {
-                Some(f) => Slave::Local(f.instantiate(name, *v)?),
-                None => Slave::Remote(Box::new(crate::fmu::proxy::Remote::spawn(&spec.fmu, name, *v)?)),
+                Some(f) => Slave::Local(f.instantiate(name, log)?),
+                None => Slave::Remote(Box::new(crate::fmu::proxy::Remote::spawn(&spec.fmu, name, log)?)),
             });
         }
         let e = &system.experiment;
@@ -293,7 +307,6 @@ impl Master {
             e.extrapolate_inputs,
             system.output.every.unwrap_or(1),
             warnings,
-            verbose,
         )
     }
 
@@ -311,7 +324,6 @@ impl Master {
         extrapolate: bool,
         record_every: usize,
         warnings: Vec<String>,
-        verbose: Vec<bool>,
     ) -> Result<Master> {
         let n = instances.len();
         let mut slots_of: std::collections::HashMap<Endpoint, usize> = Default::default();
@@ -440,7 +452,6 @@ impl Master {
             guard_sum: vec![0.0; ng],
             guard: vec![Growth::default(); ng],
             warnings,
-            verbose,
             interrupt: None,
             watch: None,
         })
@@ -476,6 +487,11 @@ impl Master {
         if let Some(w) = &self.watch {
             w.leave();
         }
+    }
+
+    /// Each instance's model description, in the order of [`instance_names`](Self::instance_names).
+    pub fn descriptions(&self) -> &[ModelDescription] {
+        &self.descriptions
     }
 
     pub fn instance_names(&self) -> &[String] {
@@ -632,10 +648,7 @@ impl Master {
         let stop = Some(self.stop);
         // The watchdog names the first instance for the calls it cannot tell apart here.
         self.enter(0, INIT, self.start);
-        for (i, inst) in self.instances.iter_mut().enumerate() {
-            if self.verbose[i] {
-                inst.set_debug_logging(true)?;
-            }
+        for inst in self.instances.iter_mut() {
             inst.setup_experiment(self.tolerance, self.start, stop)?;
         }
         self.set_parameters()?;

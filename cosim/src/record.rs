@@ -250,9 +250,26 @@ pub struct Stopped {
     pub fmi_status: Option<String>,
 }
 
+/// Which FMU an instance ran: enough to tell later whether a rerun used the same binary.
+#[derive(Debug, Clone, Serialize)]
+pub struct FmuUsed {
+    pub path: String,
+    pub sha256: String,
+    pub guid: String,
+    pub model_name: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub generation_tool: Option<String>,
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
     pub system: String,
+    /// The program and version that wrote this summary.
+    pub tool: String,
+    /// The system file (or SSP package, or FMU) that was run.
+    pub system_file: String,
+    /// Overrides of the system file (`--set`, `--step`, `--stop`, `--algorithm`), in order.
+    pub overrides: Vec<String>,
     pub status: Status,
     pub algorithm: String,
     pub step: f64,
@@ -271,6 +288,8 @@ pub struct Summary {
     pub variables: std::collections::BTreeMap<String, Stats>,
     /// ISO 2631-1 figures per evaluated variable (output.evaluate).
     pub evaluation: std::collections::BTreeMap<String, crate::evaluate::Figures>,
+    /// Per instance, the FMU it ran.
+    pub fmus: std::collections::BTreeMap<String, FmuUsed>,
 }
 
 impl Summary {

@@ -9,7 +9,7 @@
 
 use crate::error::{Error, Result};
 use crate::master::{CallWatch, End, Master, RunOptions, Sink};
-use crate::record::{CsvStream, Recording, Statistics, Status, Stopped, Summary};
+use crate::record::{CsvStream, FmuUsed, Recording, Statistics, Status, Stopped, Summary};
 use crate::system::{Algorithm, System};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicI32;
@@ -101,10 +101,12 @@ pub fn execute(system: &System, config: &Config) -> Result<Outcome> {
         });
     }
     let mut master = Master::new(system)?;
-    for w in &master.warnings {
-        eprintln!("warning: {w}");
+    if system.log.level >= crate::fmu::logger::LogLevel::Warning {
+        for w in &master.warnings {
+            eprintln!("warning: {w}");
+        }
     }
-    let stem = system.file.file_stem().map_or("system".to_string(), |s| s.to_string_lossy().into_owned());
+    let stem = system.stem();
     let columns = master.recorded_columns();
     let evaluated: Vec<usize> =
         system.output.evaluate.iter().filter_map(|s| columns.iter().position(|(n, _)| *n == s.variable)).collect::<std::collections::BTreeSet<_>>().into_iter().collect();
@@ -135,6 +137,9 @@ pub fn execute(system: &System, config: &Config) -> Result<Outcome> {
     let results = Arc::new(Mutex::new(Results { csv, stats: Statistics::new(&columns, from), memory, select, last: f64::NAN }));
     let base = Summary {
         system: system.name.clone().unwrap_or_else(|| stem.clone()),
+        tool: tool(),
+        system_file: system.file.display().to_string(),
+        overrides: system.overrides.clone(),
         status: Status::Complete,
         algorithm: match e.algorithm {
             Algorithm::Jacobi => "jacobi".into(),
@@ -151,6 +156,7 @@ pub fn execute(system: &System, config: &Config) -> Result<Outcome> {
         warnings: master.warnings.clone(),
         variables: Default::default(),
         evaluation: Default::default(),
+        fmus: fmus_used(system, &master)?,
     };
     if let Some(flag) = config.interrupt {
         master.set_interrupt(flag);
@@ -201,6 +207,30 @@ pub fn execute(system: &System, config: &Config) -> Result<Outcome> {
         publish(c, &summary, s)?;
     }
     Ok(Outcome { recording: r.memory, summary, csv: csv_path, summary_file, error })
+}
+
+/// What the summary's `tool` says: the program that ran and this engine's version.
+fn tool() -> String {
+    let program = std::env::current_exe().ok().and_then(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned())).unwrap_or_else(|| "?".into());
+    format!("{program} (cosim {})", env!("CARGO_PKG_VERSION"))
+}
+
+/// Path, checksum and identity of each instance's FMU.
+fn fmus_used(system: &System, master: &Master) -> Result<std::collections::BTreeMap<String, FmuUsed>> {
+    use sha2::{Digest, Sha256};
+    let mut out = std::collections::BTreeMap::new();
+    for ((name, spec), md) in system.instances.iter().zip(master.descriptions()) {
+        let path = std::path::absolute(&spec.fmu).unwrap_or_else(|_| spec.fmu.clone());
+        let mut file = std::fs::File::open(&path).map_err(|e| Error::Io { path: path.clone(), source: e })?;
+        let mut hash = Sha256::new();
+        std::io::copy(&mut file, &mut hash).map_err(|e| Error::Io { path: path.clone(), source: e })?;
+        let sha256 = hash.finalize().iter().map(|b| format!("{b:02x}")).collect();
+        out.insert(
+            name.clone(),
+            FmuUsed { path: path.display().to_string(), sha256, guid: md.guid.clone(), model_name: md.model_name.clone(), generation_tool: md.generation_tool.clone() },
+        );
+    }
+    Ok(out)
 }
 
 /// The status and the stop record of an error that ended a run.

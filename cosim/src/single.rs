@@ -26,6 +26,8 @@ pub struct Options {
     pub outputs: Vec<String>,
     /// (name, value) start values and parameters, typed by the model description.
     pub start_values: Vec<(String, String)>,
+    /// The FMU's logging.
+    pub log: crate::fmu::logger::Logging,
 }
 
 /// The instance's name in messages.
@@ -95,6 +97,7 @@ pub fn system(fmu: &Path, o: &Options) -> Result<System> {
     doc.insert("output".into(), toml::Value::Table(output));
     let text = toml::to_string(&doc).map_err(|e| Error::Other(format!("{}: {e}", fmu.display())))?;
     let mut sys = System::parse(&text, fmu)?;
+    sys.log = o.log.clone();
     if let Some(file) = &o.input_file {
         let table = TableSpec::from_file(file).map_err(|p| bad(format!("--input-file: {p}")))?;
         for col in &table.data.as_ref().expect("read by from_file").columns {

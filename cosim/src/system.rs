@@ -125,6 +125,17 @@ pub struct System {
     /// The file it was read from (for messages and relative paths).
     #[serde(skip)]
     pub file: PathBuf,
+    /// The overrides applied to the file (`component.key=value`, `experiment.step=...`), as the
+    /// summary records them.
+    #[serde(skip)]
+    pub overrides: Vec<String>,
+    /// The name of this run's outputs (`<variant>.csv`, `<variant>-summary.toml`) in place of the
+    /// system file's, so that variants of one system file do not overwrite each other.
+    #[serde(skip)]
+    pub variant: Option<String>,
+    /// The FMU logging of every instance (an instance with `verbose = true` logs at Debug).
+    #[serde(skip)]
+    pub log: crate::fmu::logger::Logging,
 }
 
 /// A parameter value as written in the system file.
@@ -210,6 +221,7 @@ impl System {
         }
         let mut sys: System = doc.try_into().map_err(|e: toml::de::Error| err(format!("{e}")))?;
         sys.file = path.to_path_buf();
+        sys.overrides = sets.iter().map(|s| s.trim().to_string()).collect();
         let base = path.parent().unwrap_or(Path::new("."));
         for spec in sys.instances.values_mut() {
             if spec.fmu.is_relative() {
@@ -239,6 +251,50 @@ impl System {
     }
 
     /// The output file paths, relative to the system file unless absolute.
+    /// Each instance's logging, in instance order: [`log`](Self::log) (Debug for `verbose = true`),
+    /// with the log categories asked for that its FMU declares. A category no FMU of the system
+    /// declares is refused with the ones they do.
+    pub fn instance_logging(&self, descriptions: &[crate::fmu::description::ModelDescription]) -> Result<Vec<crate::fmu::logger::Logging>> {
+        use crate::fmu::logger::{LogLevel, Logging};
+        if let Some(unknown) = self.log.categories.iter().find(|c| !descriptions.iter().any(|d| d.log_categories.contains(c))) {
+            let mut all: Vec<&str> = descriptions.iter().flat_map(|d| d.log_categories.iter().map(String::as_str)).collect();
+            all.sort_unstable();
+            all.dedup();
+            return Err(self.err(format!("log category '{unknown}': no FMU of the system declares it (they declare: {})", if all.is_empty() { "none".to_string() } else { all.join(", ") })));
+        }
+        Ok(self
+            .instances
+            .values()
+            .zip(descriptions)
+            .map(|(spec, d)| {
+                let categories: Vec<String> = self.log.categories.iter().filter(|c| d.log_categories.contains(c)).cloned().collect();
+                // Named categories this FMU lacks: no debug logging (none named would mean all).
+                let level = match (spec.verbose, self.log.level) {
+                    (true, _) => LogLevel::Debug,
+                    (false, LogLevel::Debug) if !self.log.categories.is_empty() && categories.is_empty() => LogLevel::Info,
+                    (false, level) => level,
+                };
+                Logging { level, categories }
+            })
+            .collect())
+    }
+
+    /// The system file's name without its extension.
+    pub fn stem(&self) -> String {
+        self.file.file_stem().map_or("system".to_string(), |s| s.to_string_lossy().into_owned())
+    }
+
+    /// A variant name that tells the overrides apart: the stem, then `+key=value` per override,
+    /// with characters other than letters, digits and `._=-` replaced by `_` (e.g.
+    /// `transit+ride.dof=12`). None without overrides.
+    pub fn variant_from_overrides(&self) -> Option<String> {
+        if self.overrides.is_empty() {
+            return None;
+        }
+        let clean = |s: &str| s.chars().map(|c| if c.is_ascii_alphanumeric() || "._=-".contains(c) { c } else { '_' }).collect::<String>();
+        Some(self.overrides.iter().fold(self.stem(), |name, o| format!("{name}+{}", clean(o))))
+    }
+
     pub fn output_path(&self, p: &Path) -> PathBuf {
         if p.is_relative() { self.file.parent().unwrap_or(Path::new(".")).join(p) } else { p.to_path_buf() }
     }
@@ -248,8 +304,11 @@ impl System {
     /// it), else those default names in the current directory. Refuses outputs that are one file,
     /// or that would replace the system file or an FMU of the system (compared as files: through
     /// links, `..` and hard links).
+    /// With a [`variant`](Self::variant), both files take its name in the same places.
     pub fn output_files(&self, out_dir: Option<&Path>) -> Result<(PathBuf, PathBuf)> {
-        let stem = self.file.file_stem().map_or("system".to_string(), |s| s.to_string_lossy().into_owned());
+        let stem = self.variant.clone().unwrap_or_else(|| self.stem());
+        let renamed = |given: &Option<PathBuf>, name: String| given.as_ref().map(|g| if self.variant.is_some() { g.with_file_name(&name) } else { g.clone() });
+        let (csv_given, summary_given) = (renamed(&self.output.csv, format!("{stem}.csv")), renamed(&self.output.summary, format!("{stem}-summary.toml")));
         let place = |given: &Option<PathBuf>, default: String| -> PathBuf {
             match (out_dir, given) {
                 (Some(d), Some(g)) => d.join(g.file_name().unwrap_or(g.as_os_str())),
@@ -258,8 +317,8 @@ impl System {
                 (None, None) => PathBuf::from(default),
             }
         };
-        let csv = place(&self.output.csv, format!("{stem}.csv"));
-        let summary = place(&self.output.summary, format!("{stem}-summary.toml"));
+        let csv = place(&csv_given, format!("{stem}.csv"));
+        let summary = place(&summary_given, format!("{stem}-summary.toml"));
         if same_file(&csv, &summary) {
             return Err(self.err(format!("the results CSV and the summary are the same file {}: give output.csv and output.summary different names", csv.display())));
         }

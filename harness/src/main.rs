@@ -26,8 +26,47 @@ struct Cli {
     /// ~/.local/share/harness/fmu. Repeatable.
     #[arg(long, global = true, value_name = "DIR")]
     fmu_path: Vec<PathBuf>,
+    /// Which FMU log messages are printed (and harness warnings: none at `error`): `error`,
+    /// `warning` (default), `info` (every message; FMUs are instantiated with loggingOn), `debug`
+    /// (as info, and fmi2SetDebugLogging switches the FMUs' log categories on). `--quiet` is
+    /// `error`.
+    #[arg(long, global = true, value_enum, value_name = "LEVEL")]
+    log_level: Option<LogLevelArg>,
+    /// More FMU logging: -v is `--log-level info`, -vv `debug`
+    #[arg(short, long, global = true, action = clap::ArgAction::Count, conflicts_with = "log_level")]
+    verbose: u8,
+    /// At `debug`, switch on only these log categories (comma separated; each FMU gets the ones
+    /// its model description declares); default: all of every FMU's
+    #[arg(long, global = true, value_delimiter = ',', value_name = "CATEGORY")]
+    log_categories: Vec<String>,
     #[command(subcommand)]
     command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum LogLevelArg {
+    Error,
+    Warning,
+    Info,
+    Debug,
+}
+
+impl Cli {
+    /// The FMU logging the flags ask for; `quiet` is the subcommand's --quiet.
+    fn logging(&self, quiet: bool) -> cosim::fmu::logger::Logging {
+        use cosim::fmu::logger::LogLevel;
+        let level = match (self.log_level, self.verbose, quiet) {
+            (Some(LogLevelArg::Error), ..) => LogLevel::Error,
+            (Some(LogLevelArg::Warning), ..) => LogLevel::Warning,
+            (Some(LogLevelArg::Info), ..) => LogLevel::Info,
+            (Some(LogLevelArg::Debug), ..) => LogLevel::Debug,
+            (None, 0, true) => LogLevel::Error,
+            (None, 0, false) => LogLevel::Warning,
+            (None, 1, _) => LogLevel::Info,
+            (None, _, _) => LogLevel::Debug,
+        };
+        cosim::fmu::logger::Logging { level, categories: self.log_categories.clone() }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -158,7 +197,12 @@ enum Command {
         /// --set seat.configuration=2, --set terrain.profile=iso-C. Repeatable.
         #[arg(long = "set", value_name = "COMPONENT.KEY=VALUE")]
         sets: Vec<String>,
-        /// No progress bar
+        /// Name of this run's outputs: <NAME>.csv and <NAME>-summary.toml (default: the system
+        /// file's stem, followed by `+key=value` for each override, so variants do not overwrite
+        /// each other)
+        #[arg(long, value_name = "NAME")]
+        name: Option<String>,
+        /// No progress bar, and only errors logged (--log-level error)
         #[arg(long, short)]
         quiet: bool,
         /// Per-call watchdog: an FMU call that has not returned after this many seconds ends
@@ -267,12 +311,12 @@ fn main() -> ExitCode {
 }
 
 /// `harness run X.fmu`: the FMU alone, FMPy's CSV.
-fn run_fmu(fmu: &std::path::Path, out: Option<PathBuf>, step: Option<f64>, stop: Option<f64>, args: FmuRunArgs, progress: bool) -> cosim::Result<()> {
+fn run_fmu(fmu: &std::path::Path, out: Option<PathBuf>, step: Option<f64>, stop: Option<f64>, args: FmuRunArgs, log: cosim::fmu::logger::Logging, progress: bool) -> cosim::Result<()> {
     if !args.start_values.len().is_multiple_of(2) {
         return Err(cosim::Error::Other("--start-values takes pairs: NAME VALUE NAME VALUE ...".into()));
     }
     let start_values = args.start_values.chunks(2).map(|p| (p[0].clone(), p[1].clone())).collect();
-    let options = cosim::single::Options { start: args.start, stop, step, input_file: args.input_file, outputs: args.output_variables, start_values };
+    let options = cosim::single::Options { start: args.start, stop, step, input_file: args.input_file, outputs: args.output_variables, start_values, log };
     let stem = fmu.file_stem().map_or("model".into(), |s| s.to_string_lossy().into_owned());
     let csv = args.output_file.unwrap_or_else(|| out.unwrap_or_default().join(format!("{stem}.csv")));
     let recording = cosim::single::run(fmu, &options, &csv, progress)?;
@@ -285,16 +329,21 @@ fn run(cli: Cli) -> cosim::Result<ExitCode> {
         cosim::fmu::preload(lib)?;
     }
     cosim::fmu::locate::set_search_dirs(cli.fmu_path.clone());
+    let quiet = matches!(cli.command, Command::Run { quiet: true, .. } | Command::Reproduce { quiet: true, .. });
+    let logging = cli.logging(quiet);
     match cli.command {
         Command::Inspect { fmu } => {
             let fmu = cosim::fmu::Fmu::load(&fmu)?;
             print!("{}", cosim::inspect::report(&fmu));
         }
         Command::Check { system } => {
-            let sys = cosim::system::System::load(&system)?;
+            let mut sys = cosim::system::System::load(&system)?;
+            sys.log = logging;
             let master = cosim::master::Master::new(&sys)?;
-            for w in &master.warnings {
-                println!("warning: {w}");
+            if sys.log.level >= cosim::fmu::logger::LogLevel::Warning {
+                for w in &master.warnings {
+                    println!("warning: {w}");
+                }
             }
             println!(
                 "{}: {} instance(s), {} signal(s), {} connection(s), {} steps of {} s: OK",
@@ -308,7 +357,8 @@ fn run(cli: Cli) -> cosim::Result<ExitCode> {
         }
         Command::Study { system, steps, tolerance, sets } => {
             let text = std::fs::read_to_string(&system).map_err(|e| cosim::Error::Io { path: system.clone(), source: e })?;
-            let sys = cosim::system::System::parse_with(&text, &system, &sets)?;
+            let mut sys = cosim::system::System::parse_with(&text, &system, &sets)?;
+            sys.log = logging;
             let rows = cosim::study::run(&sys, &steps)?;
             print!("{}", cosim::study::table(&rows));
             println!("{}", cosim::study::verdict(&rows, tolerance));
@@ -327,10 +377,10 @@ fn run(cli: Cli) -> cosim::Result<ExitCode> {
             cosim::ssp::export_with(&sys, &options, &out)?;
             println!("{}", out.display());
         }
-        Command::Run { system, out, step, stop, algorithm, sets, quiet, timeout, fmu } => {
+        Command::Run { system, out, step, stop, algorithm, sets, name, quiet, timeout, fmu } => {
             let is = |ext: &str| system.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext));
             if is("fmu") {
-                run_fmu(&system, out, step, stop, fmu, !quiet)?;
+                run_fmu(&system, out, step, stop, fmu, logging.clone(), !quiet)?;
                 return Ok(ExitCode::SUCCESS);
             }
             if let Some(flag) = fmu.given() {
@@ -349,17 +399,29 @@ fn run(cli: Cli) -> cosim::Result<ExitCode> {
             };
             if let Some(h) = step {
                 sys.experiment.step = h;
+                sys.overrides.push(format!("experiment.step={h}"));
             }
             if let Some(t) = stop {
                 sys.experiment.stop = t;
+                sys.overrides.push(format!("experiment.stop={t}"));
             }
             if let Some(a) = algorithm {
-                sys.experiment.algorithm = match a {
-                    AlgorithmArg::Jacobi => cosim::system::Algorithm::Jacobi,
-                    AlgorithmArg::GaussSeidel => cosim::system::Algorithm::GaussSeidel,
+                let (algorithm, text) = match a {
+                    AlgorithmArg::Jacobi => (cosim::system::Algorithm::Jacobi, "jacobi"),
+                    AlgorithmArg::GaussSeidel => (cosim::system::Algorithm::GaussSeidel, "gauss-seidel"),
                 };
+                sys.experiment.algorithm = algorithm;
+                sys.overrides.push(format!("experiment.algorithm={text}"));
             }
             sys.revalidate()?;
+            sys.variant = match name {
+                Some(n) if n.is_empty() || n.contains(['/', '\\']) => {
+                    return Err(cosim::Error::Other(format!("--name '{n}': give a file name without a folder (the folder is --out)")));
+                }
+                Some(n) => Some(n),
+                None => sys.variant_from_overrides(),
+            };
+            sys.log = logging;
             return run_system(&sys, out.as_deref(), quiet, timeout);
         }
         Command::FmuProxy => cosim::fmu::proxy::serve()?,
@@ -393,6 +455,21 @@ fn run(cli: Cli) -> cosim::Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// One console line of a variable's ISO 2631-1 figures, in the variable's own unit, naming the
+/// a_w that A(8) was computed from.
+fn evaluation_line(name: &str, f: &cosim::evaluate::Figures) -> String {
+    let u = f.unit;
+    let mut line = format!("{name:<32} a {:.3} {u}  a_w({}) {:.3} {u} over {}-{} Hz (band factors)", f.a, f.weighting, f.a_w, f.range_hz[0], f.range_hz[1]);
+    if let Some(td) = f.a_w_time_domain {
+        line += &format!(", {td:.3} {u} (time domain)");
+    }
+    if let Some(a8) = f.a8 {
+        let from = if f.a8_from == Some("a_w") { "band" } else { "time-domain" };
+        line += &format!("  A(8) {a8:.3} {u} from the {from} a_w: {}", f.eu_verdict.as_deref().unwrap_or(""));
+    }
+    line
 }
 
 /// Set by SIGINT/SIGTERM to the signal's number; the master stops at the next step.
@@ -444,15 +521,7 @@ fn run_system(sys: &cosim::system::System, out: Option<&std::path::Path>, quiet:
         println!("  {name:<32} rms {:>12.5e}  peak {:>12.5e} {}", st.rms, st.peak, st.unit);
     }
     for (name, f) in &outcome.summary.evaluation {
-        println!(
-            "  {name:<32} a {:.3}  a_w({}) {:.3} m/s2 over {}-{} Hz{}",
-            f.a,
-            f.weighting,
-            f.a_w,
-            f.range_hz[0],
-            f.range_hz[1],
-            f.a8.map_or(String::new(), |a8| format!("  A(8) {a8:.3} m/s2: {}", f.eu_verdict.as_deref().unwrap_or("")))
-        );
+        println!("  {}", evaluation_line(name, f));
     }
     use cosim::record::Status;
     let s = &outcome.summary;

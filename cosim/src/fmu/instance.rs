@@ -2,7 +2,7 @@
 //! turned into an error that names the instance, the function and what the FMU logged.
 
 use super::Loaded;
-use super::logger::{LogContext, harness_fmi2_logger, status_name};
+use super::logger::{LogContext, LogLevel, harness_fmi2_logger, status_name};
 use crate::error::{Error, Result};
 use fmi_sys::fmi2 as f;
 use std::cell::Cell;
@@ -30,8 +30,8 @@ pub struct Instance {
 }
 
 impl Instance {
-    pub(super) fn new(fmu: Arc<Loaded>, name: &str, guid: &str, resource_uri: &str, verbose: bool) -> Result<Self> {
-        let log = Box::new(LogContext::new(name, verbose));
+    pub(super) fn new(fmu: Arc<Loaded>, name: &str, guid: &str, resource_uri: &str, level: LogLevel) -> Result<Self> {
+        let log = Box::new(LogContext::new(name, level));
         let callbacks = Box::new(f::fmi2CallbackFunctions {
             logger: Some(harness_fmi2_logger),
             allocateMemory: Some(libc::calloc),
@@ -45,7 +45,7 @@ impl Instance {
         let c_uri = cstr(resource_uri, "resource URI")?;
         // SAFETY: all strings are NUL-terminated and outlive the call; callbacks outlive the instance.
         let component =
-            unsafe { (fmu.api.instantiate)(c_name.as_ptr(), f::fmi2Type_fmi2CoSimulation, c_guid.as_ptr(), c_uri.as_ptr(), &*callbacks, 0, verbose as i32) };
+            unsafe { (fmu.api.instantiate)(c_name.as_ptr(), f::fmi2Type_fmi2CoSimulation, c_guid.as_ptr(), c_uri.as_ptr(), &*callbacks, 0, level.logging_on() as i32) };
         if component.is_null() {
             let mut recent = log.take_recent();
             if super::python::is_pythonfmu(resource_uri) {

@@ -9,17 +9,69 @@ use std::sync::Mutex;
 /// How many recent messages are kept for error reports.
 const KEPT: usize = 20;
 
+/// Which FMU log messages are printed, and what the FMU is asked to log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LogLevel {
+    /// Error and Fatal messages only.
+    Error,
+    /// Warning and worse (the default).
+    #[default]
+    Warning,
+    /// Every message, fmi2OK ones too; the FMU is instantiated with loggingOn.
+    Info,
+    /// As Info, and fmi2SetDebugLogging switches the FMU's log categories on (all of them, or
+    /// the ones asked for).
+    Debug,
+}
+
+impl LogLevel {
+    /// Whether a message of this FMI status is printed.
+    pub fn prints(self, status: u32) -> bool {
+        match self {
+            LogLevel::Error => status >= 3,
+            LogLevel::Warning => status >= 1,
+            LogLevel::Info | LogLevel::Debug => true,
+        }
+    }
+
+    /// fmi2Instantiate's loggingOn.
+    pub fn logging_on(self) -> bool {
+        self >= LogLevel::Info
+    }
+}
+
+/// `verbose = true` of a system file's instance: everything.
+impl From<bool> for LogLevel {
+    fn from(verbose: bool) -> Self {
+        if verbose { LogLevel::Debug } else { LogLevel::Warning }
+    }
+}
+
+/// An instance's logging: its level, and at Debug the FMU log categories to switch on (none
+/// named: all of them).
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Logging {
+    pub level: LogLevel,
+    pub categories: Vec<String>,
+}
+
+impl<T: Into<LogLevel>> From<T> for Logging {
+    fn from(level: T) -> Self {
+        Logging { level: level.into(), categories: Vec::new() }
+    }
+}
+
 pub struct LogContext {
     /// Our name for the instance (also the name passed to fmi2Instantiate).
     pub instance: String,
-    /// Print fmi2OK messages too (otherwise only warnings and worse are printed).
-    pub verbose: bool,
+    pub level: LogLevel,
     recent: Mutex<VecDeque<String>>,
 }
 
 impl LogContext {
-    pub fn new(instance: &str, verbose: bool) -> Self {
-        LogContext { instance: instance.to_string(), verbose, recent: Mutex::new(VecDeque::with_capacity(KEPT)) }
+    pub fn new(instance: &str, level: LogLevel) -> Self {
+        LogContext { instance: instance.to_string(), level, recent: Mutex::new(VecDeque::with_capacity(KEPT)) }
     }
 
     /// The recent messages, oldest first, and forgets them.
@@ -73,7 +125,7 @@ pub unsafe extern "C" fn harness_log_message(env: *mut c_void, instance: *const 
         let (instance, category, message) = unsafe { (text(instance, "?"), text(category, ""), text(message, "")) };
         let ctx = unsafe { (env as *const LogContext).as_ref() };
         let line = format!("[{instance}] {} {category}: {message}", status_name(status));
-        let print = ctx.is_none_or(|c| c.verbose) || status >= 1;
+        let print = ctx.map_or(true, |c| c.level.prints(status));
         if print {
             eprintln!("{line}");
         }

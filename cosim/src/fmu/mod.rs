@@ -126,9 +126,19 @@ impl Fmu {
         file_uri(&self.loaded.dir.path().join("resources"))
     }
 
-    /// fmi2Instantiate as co-simulation, not visible; `verbose` also prints fmi2OK log messages
-    /// and asks the FMU to log (loggingOn).
-    pub fn instantiate(&self, name: &str, verbose: bool) -> Result<Instance> {
+    /// fmi2Instantiate as co-simulation, not visible, logging as `log` says (a bool is
+    /// `verbose`: false prints warnings and worse, true everything with the FMU's debug logging
+    /// on). Categories the FMU does not declare are refused with the ones it has.
+    pub fn instantiate(&self, name: &str, log: impl Into<logger::Logging>) -> Result<Instance> {
+        let log = log.into();
+        let declared = &self.description.log_categories;
+        if let Some(unknown) = log.categories.iter().find(|c| !declared.contains(c)) {
+            return Err(Error::Other(format!(
+                "{}: log category '{unknown}' is not one of the FMU's LogCategories ({})",
+                self.path.display(),
+                if declared.is_empty() { "it declares none".to_string() } else { declared.join(", ") }
+            )));
+        }
         // Only-once FMUs are never in the cache, so another holder of `loaded` is an instance.
         if self.description.co_simulation.can_be_instantiated_only_once_per_process && Arc::strong_count(&self.loaded) > 1 {
             return Err(Error::Other(format!(
@@ -136,7 +146,12 @@ impl Fmu {
                 self.path.display()
             )));
         }
-        Instance::new(self.loaded.clone(), name, &self.description.guid, &self.resource_uri(), verbose)
+        let mut instance = Instance::new(self.loaded.clone(), name, &self.description.guid, &self.resource_uri(), log.level)?;
+        if log.level == logger::LogLevel::Debug {
+            let categories: Vec<&str> = log.categories.iter().map(String::as_str).collect();
+            instance.set_debug_logging(true, &categories)?;
+        }
+        Ok(instance)
     }
 }
 

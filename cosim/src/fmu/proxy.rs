@@ -9,6 +9,7 @@
 //! that prints cannot corrupt the protocol. It dies with its parent (PR_SET_PDEATHSIG) and
 //! ignores SIGINT/SIGTERM (the parent decides when the run ends).
 
+use super::logger::Logging;
 use super::{Fmu, Instance, StepOutcome};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -18,8 +19,8 @@ use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 
 #[derive(Serialize, Deserialize)]
 enum Request {
-    Instantiate { fmu: PathBuf, name: String, verbose: bool },
-    SetDebugLogging(bool),
+    Instantiate { fmu: PathBuf, name: String, log: Logging },
+    SetDebugLogging(bool, Vec<String>),
     SetupExperiment { tolerance: Option<f64>, start: f64, stop: Option<f64> },
     EnterInitializationMode,
     ExitInitializationMode,
@@ -31,6 +32,8 @@ enum Request {
     SetBoolean(Vec<u32>, Vec<i32>),
     GetBoolean(Vec<u32>),
     SetString(Vec<u32>, Vec<String>),
+    GetString(Vec<u32>),
+    Reset,
     SetRealInputDerivatives(Vec<u32>, Vec<i32>, Vec<f64>),
     DoStep(f64, f64),
     Terminated,
@@ -43,6 +46,7 @@ enum Reply {
     Dir(PathBuf),
     Reals(Vec<f64>),
     Ints(Vec<i32>),
+    Strings(Vec<String>),
     Discarded(bool),
     Flag(bool),
     Log(Vec<String>),
@@ -51,7 +55,7 @@ enum Reply {
 }
 
 /// The FMI function names an error can carry (Error::Fmi holds a &'static str).
-const FUNCTIONS: [&str; 16] = [
+const FUNCTIONS: [&str; 18] = [
     "fmi2Instantiate",
     "fmi2SetDebugLogging",
     "fmi2SetupExperiment",
@@ -65,6 +69,8 @@ const FUNCTIONS: [&str; 16] = [
     "fmi2SetBoolean",
     "fmi2GetBoolean",
     "fmi2SetString",
+    "fmi2GetString",
+    "fmi2Reset",
     "fmi2SetRealInputDerivatives",
     "fmi2DoStep",
     "fmi2GetBooleanStatus",
@@ -117,7 +123,8 @@ pub struct Remote {
 }
 
 impl Remote {
-    pub fn spawn(fmu: &Path, name: &str, verbose: bool) -> Result<Remote> {
+    pub fn spawn(fmu: &Path, name: &str, log: impl Into<Logging>) -> Result<Remote> {
+        let log = log.into();
         let exe = program()?;
         let mut child = Command::new(&exe)
             .arg("fmu-proxy")
@@ -128,7 +135,7 @@ impl Remote {
             .map_err(|e| Error::Other(format!("instance '{name}': cannot start the FMU proxy {} fmu-proxy: {e}", exe.display())))?;
         let (to, from) = (child.stdin.take().expect("piped"), child.stdout.take().expect("piped"));
         let mut r = Remote { name: name.to_string(), child, to: Some(BufWriter::new(to)), from: BufReader::new(from), buf: Vec::new(), dir: PathBuf::new(), dead: None };
-        match r.call("fmi2Instantiate", &Request::Instantiate { fmu: std::path::absolute(fmu).unwrap_or(fmu.to_path_buf()), name: name.to_string(), verbose })? {
+        match r.call("fmi2Instantiate", &Request::Instantiate { fmu: std::path::absolute(fmu).unwrap_or(fmu.to_path_buf()), name: name.to_string(), log })? {
             Reply::Dir(d) => r.dir = d,
             other => return Err(r.unexpected("fmi2Instantiate", other)),
         }
@@ -192,8 +199,8 @@ impl Remote {
         }
     }
 
-    pub fn set_debug_logging(&mut self, on: bool) -> Result<()> {
-        self.done("fmi2SetDebugLogging", &Request::SetDebugLogging(on))
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
+        self.done("fmi2SetDebugLogging", &Request::SetDebugLogging(on, categories.iter().map(|c| c.to_string()).collect()))
     }
     pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Result<()> {
         self.done("fmi2SetupExperiment", &Request::SetupExperiment { tolerance, start, stop })
@@ -218,6 +225,15 @@ impl Remote {
     }
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<()> {
         self.done("fmi2SetString", &Request::SetString(vrs.to_vec(), values.iter().map(|s| s.to_string()).collect()))
+    }
+    pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>> {
+        match self.call("fmi2GetString", &Request::GetString(vrs.to_vec()))? {
+            Reply::Strings(v) if v.len() == vrs.len() => Ok(v),
+            other => Err(self.unexpected("fmi2GetString", other)),
+        }
+    }
+    pub fn reset(&mut self) -> Result<()> {
+        self.done("fmi2Reset", &Request::Reset)
     }
     pub fn set_real_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Result<()> {
         self.done("fmi2SetRealInputDerivatives", &Request::SetRealInputDerivatives(vrs.to_vec(), orders.to_vec(), values.to_vec()))
@@ -325,9 +341,9 @@ pub fn serve() -> Result<()> {
 }
 
 fn handle(slot: &mut Option<Instance>, req: Request) -> Result<Reply> {
-    if let Request::Instantiate { fmu, name, verbose } = req {
+    if let Request::Instantiate { fmu, name, log } = req {
         let f = Fmu::load(&fmu)?;
-        let i = f.instantiate(&name, verbose)?;
+        let i = f.instantiate(&name, log)?;
         let dir = i.unpacked_dir().to_path_buf();
         *slot = Some(i);
         return Ok(Reply::Dir(dir));
@@ -335,7 +351,7 @@ fn handle(slot: &mut Option<Instance>, req: Request) -> Result<Reply> {
     let Some(i) = slot.as_mut() else { return Err(Error::Other("no instance yet".into())) };
     Ok(match req {
         Request::Instantiate { .. } => unreachable!("handled above"),
-        Request::SetDebugLogging(on) => i.set_debug_logging(on, &[]).map(|_| Reply::Done)?,
+        Request::SetDebugLogging(on, c) => i.set_debug_logging(on, &c.iter().map(String::as_str).collect::<Vec<_>>()).map(|_| Reply::Done)?,
         Request::SetupExperiment { tolerance, start, stop } => i.setup_experiment(tolerance, start, stop).map(|_| Reply::Done)?,
         Request::EnterInitializationMode => i.enter_initialization_mode().map(|_| Reply::Done)?,
         Request::ExitInitializationMode => i.exit_initialization_mode().map(|_| Reply::Done)?,
@@ -360,6 +376,8 @@ fn handle(slot: &mut Option<Instance>, req: Request) -> Result<Reply> {
             i.get_boolean(&v, &mut out)?;
             Reply::Ints(out)
         }
+        Request::GetString(v) => Reply::Strings(i.get_string(&v)?),
+        Request::Reset => i.reset().map(|_| Reply::Done)?,
         Request::DoStep(t, h) => Reply::Discarded(i.do_step(t, h)? == StepOutcome::Discarded),
         Request::Terminated => Reply::Flag(i.terminated()),
         Request::RecentLog => Reply::Log(i.recent_log()),
@@ -388,11 +406,8 @@ impl Slave {
     pub fn unpacked_dir(&self) -> &Path {
         forward!(self.unpacked_dir())
     }
-    pub fn set_debug_logging(&mut self, on: bool) -> Result<()> {
-        match self {
-            Slave::Local(i) => i.set_debug_logging(on, &[]),
-            Slave::Remote(r) => r.set_debug_logging(on),
-        }
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
+        forward!(self.set_debug_logging(on, categories))
     }
     pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Result<()> {
         forward!(self.setup_experiment(tolerance, start, stop))
@@ -428,6 +443,12 @@ impl Slave {
     }
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<()> {
         forward!(self.set_string(vrs, values))
+    }
+    pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>> {
+        forward!(self.get_string(vrs))
+    }
+    pub fn reset(&mut self) -> Result<()> {
+        forward!(self.reset())
     }
     pub fn set_real_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Result<()> {
         forward!(self.set_real_input_derivatives(vrs, orders, values))
