@@ -31,3 +31,13 @@ fn a_pythonfmu_fmu_loads_and_computes_without_preload() {
     inst.get_real(&[y], &mut out).unwrap();
     assert_eq!(out[0], 4.5);
 }
+
+#[test]
+fn a_pythonfmu_fmu_that_cannot_import_its_packages_is_told_the_interpreter_and_pythonpath() {
+    let fmu = Fmu::load(&pythonfmu("NeedsPackage")).unwrap_or_else(|e| panic!("{e}"));
+    let e = fmu.instantiate("needs", false).err().expect("the import fails, so fmi2Instantiate returns NULL").to_string();
+    let (_, exe, site) = cosim::fmu::python::find_libpython().unwrap_or_else(|tried| panic!("no libpython found: {tried}"));
+    assert!(e.contains("fmi2Instantiate"), "{e}");
+    assert!(e.contains(&format!("interpreter {exe}")), "names the interpreter {exe}: {e}");
+    assert!(!site.is_empty() && e.contains(&format!("PYTHONPATH={site}")), "names the PYTHONPATH {site}: {e}");
+}

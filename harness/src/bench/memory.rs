@@ -2,94 +2,6 @@
 
 use super::*;
 
-/// Running statistics of each recorded column (the summary's mean, rms, min, max, peak) over
-/// t >= `from`, without keeping the samples: memory independent of the duration.
-pub struct Reduce {
-    pub from: f64,
-    pub n: u64,
-    pub sum: Vec<f64>,
-    pub sum_sq: Vec<f64>,
-    pub min: Vec<f64>,
-    pub max: Vec<f64>,
-}
-
-impl Reduce {
-    pub fn new(columns: usize, from: f64) -> Reduce {
-        Reduce {
-            from,
-            n: 0,
-            sum: vec![0.0; columns],
-            sum_sq: vec![0.0; columns],
-            min: vec![f64::INFINITY; columns],
-            max: vec![f64::NEG_INFINITY; columns],
-        }
-    }
-
-    pub fn rms(&self, j: usize) -> f64 {
-        (self.sum_sq[j] / self.n.max(1) as f64).sqrt()
-    }
-}
-
-impl Sink for Reduce {
-    fn row(&mut self, t: f64, values: &[f64]) -> Result<()> {
-        if t >= self.from {
-            self.n += 1;
-            for (j, &v) in values.iter().enumerate() {
-                self.sum[j] += v;
-                self.sum_sq[j] += v * v;
-                self.min[j] = self.min[j].min(v);
-                self.max[j] = self.max[j].max(v);
-            }
-        }
-        Ok(())
-    }
-}
-
-/// Rows written to a CSV file as they come (the same format as `Recording::write_csv`).
-pub struct StreamCsv {
-    w: std::io::BufWriter<std::fs::File>,
-    path: PathBuf,
-}
-
-impl StreamCsv {
-    pub fn create(path: &Path, columns: &[(String, Option<String>)]) -> Result<StreamCsv> {
-        let io = |e| Error::Io {
-            path: path.to_path_buf(),
-            source: e,
-        };
-        let mut w = std::io::BufWriter::with_capacity(1 << 16, std::fs::File::create(path).map_err(io)?);
-        let mut header = String::from("\"time\"");
-        for (n, _) in columns {
-            header.push_str(&format!(",\"{}\"", n.replace('"', "\"\"")));
-        }
-        writeln!(w, "{header}").map_err(io)?;
-        Ok(StreamCsv { w, path: path.to_path_buf() })
-    }
-
-    pub fn finish(mut self) -> Result<()> {
-        self.w.flush().map_err(|e| Error::Io {
-            path: self.path.clone(),
-            source: e,
-        })
-    }
-}
-
-impl Sink for StreamCsv {
-    fn row(&mut self, t: f64, values: &[f64]) -> Result<()> {
-        let r = (|| -> std::io::Result<()> {
-            write!(self.w, "{t:?}")?;
-            for v in values {
-                write!(self.w, ",{v:?}")?;
-            }
-            self.w.write_all(b"\n")
-        })();
-        r.map_err(|e| Error::Io {
-            path: self.path.clone(),
-            source: e,
-        })
-    }
-}
-
 /// Peak resident set size of this process (VmHWM), kB.
 pub fn peak_rss_kb() -> Option<u64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -107,14 +19,15 @@ pub(super) fn memory_child(hours: f64, mode: &str) -> Result<String> {
     let t0 = Instant::now();
     match mode {
         "reduce" => {
-            let mut red = Reduce::new(cols.len(), 5.0);
-            m.run_into(&RunOptions { progress: false }, &mut red)?;
+            let mut stats = cosim::record::Statistics::new(&cols, 5.0);
+            m.run_into(&RunOptions { progress: false }, &mut stats)?;
         }
         "stream" => {
             let path = std::env::temp_dir().join(format!("harness-bench-stream-{}.csv", std::process::id()));
-            let mut s = StreamCsv::create(&path, &cols)?;
+            let mut s = cosim::record::CsvStream::create(&path, &cols)?;
             let r = m.run_into(&RunOptions { progress: false }, &mut s).and_then(|_| s.finish());
             let _ = std::fs::remove_file(&path);
+            let _ = std::fs::remove_file(cosim::record::partial_name(&path));
             r?;
         }
         other => {

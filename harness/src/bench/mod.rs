@@ -29,7 +29,7 @@ mod transit;
 
 pub use boundary::{Trivial, TrivialSlave, ns_per_call};
 pub use floor::{Direct, DirectLoop, MONOLITHIC_COLUMNS, Monolithic};
-pub use memory::{Reduce, StreamCsv, peak_rss_kb};
+pub use memory::peak_rss_kb;
 use boundary::boundary;
 use memory::{memory, memory_child};
 use seeds::seeds;
@@ -41,7 +41,7 @@ pub use seeds::{SeedResult, seed_job, seed_report};
 
 use cosim::error::{Error, Result};
 use cosim::fmu::{Fmu, Instance};
-use cosim::master::{Master, RunOptions, Sink};
+use cosim::master::{Master, RunOptions};
 use cosim::record::Recording;
 use cosim::system::{Endpoint, System, Value};
 use fmi2_slave::{Access, Model, StepError, Variable};

@@ -30,12 +30,13 @@ pub fn seed_job(seed: i64, stop: f64) -> Result<SeedResult> {
             .ok_or_else(|| Error::Other(format!("transit12.toml records {name}")))
     };
     let (jo, jc) = (col("seat.operator.a")?, col("ride.cab.z.a")?);
-    let mut red = Reduce::new(cols.len(), 5.0);
-    m.run_into(&RunOptions { progress: false }, &mut red)?;
+    let mut stats = cosim::record::Statistics::new(&cols, 5.0);
+    m.run_into(&RunOptions { progress: false }, &mut stats)?;
+    let rms = stats.finish();
     Ok(SeedResult {
         seed,
-        operator_rms: red.rms(jo),
-        cab_rms: red.rms(jc),
+        operator_rms: rms[jo].1.rms,
+        cab_rms: rms[jc].1.rms,
     })
 }
 

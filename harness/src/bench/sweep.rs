@@ -12,9 +12,9 @@ fn sweep_job(seed: usize) -> Result<f64> {
         &[format!("terrain.seed={}", seed + 1)],
     )?;
     let mut m = Master::new(&sys)?;
-    let mut red = Reduce::new(m.recorded_columns().len(), 5.0);
-    m.run_into(&RunOptions { progress: false }, &mut red)?;
-    Ok(red.rms(0))
+    let mut stats = cosim::record::Statistics::new(&m.recorded_columns(), 5.0);
+    m.run_into(&RunOptions { progress: false }, &mut stats)?;
+    Ok(stats.finish()[0].1.rms)
 }
 
 const SWEEP_STOP: f64 = 120.0;
