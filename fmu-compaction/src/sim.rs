@@ -71,10 +71,36 @@ pub fn simulate_standalone(params: &Params, f_v: f64, opts: SimOptions) -> Resul
 }
 
 pub fn simulate(params: &Params, mode: Mode, f_v: f64, opts: SimOptions) -> Result<Summary, String> {
+    summarise(Engine::new(*params, mode, f_v, 0.0)?, f_v, opts)
+}
+
+/// The stand-alone machine of `params` as a rolling drum (`soil.model = 1`) on one pass at `speed` over
+/// untouched soil of plasticity `params.soil.eps()`, which must lie on the compaction path of `geo`
+/// (continuous unloading law: `Engine::rolling`).
+pub fn simulate_rolling(params: &Params, geo: crate::strip::Rolling, speed: f64, f_v: f64, opts: SimOptions) -> Result<Summary, String> {
+    let kappa0 = geo.path.kappa_of_eps(params.soil.eps(), params.soil.c_se).map_err(|e| e.to_string())?;
+    let mut p = *params;
+    p.soil = geo.path.soil(kappa0, p.soil.c_se);
+    let mut s = summarise(Engine::new(p, Mode::StandAlone, f_v, 0.0)?.rolling(geo, kappa0, speed)?, f_v, opts)?;
+    // The rolling drum's patch soil changes by a few percent from cycle to cycle, which the
+    // classifier's 1% cycle equality reads as period 2 or chaos near the uplift onset (measured:
+    // "double jump" at eps 0.62-0.70 with |F(f_v/2)| / |F(f_v)| <= 0.05; a real double jump has
+    // 0.8-1.5). Without an f_v/2 line it is partial uplift (or continuous contact).
+    if matches!(s.regime, Regime::DoubleJump | Regime::Chaotic) && s.subharmonic_force < SUBHARMONIC_MIN {
+        s.regime = if s.liftoffs_per_cycle > 0.0 { Regime::PartialUplift } else { Regime::ContinuousContact };
+    }
+    Ok(s)
+}
+
+/// The f_v/2 line of the soil force, relative to the f_v line, below which a rolling drum's
+/// unequal cycles are not taken as a double jump (`simulate_rolling`).
+pub const SUBHARMONIC_MIN: f64 = 0.1;
+
+fn summarise(mut e: Engine, f_v: f64, opts: SimOptions) -> Result<Summary, String> {
     if opts.window < WINDOW || !opts.window.is_multiple_of(2) {
         return Err(format!("window = {} cycles must be even and >= {WINDOW}", opts.window));
     }
-    let mut e = Engine::new(*params, mode, f_v, 0.0)?;
+    let params = e.params;
     let period = 1.0 / f_v;
     // Sample the last window on an exact grid of 32 points per cycle for the spectra.
     let n_total = (opts.duration * f_v).ceil() as u64;

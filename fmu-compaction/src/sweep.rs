@@ -2,7 +2,7 @@
 
 use crate::params::{ParamError, Params, PhaseRule, UnloadingLaw};
 use crate::regime::Regime;
-use crate::sim::{SimOptions, Summary, simulate_standalone};
+use crate::sim::{SimOptions, Summary, simulate_rolling, simulate_standalone};
 
 /// A machine variant of section 5.3: how it changes the baseline parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,11 +18,14 @@ pub struct Variant {
     /// Unloading law and phase rule (default: the model's defaults).
     pub unloading: UnloadingLaw,
     pub rule: PhaseRule,
+    /// The rolling drum (`soil.model = 1`) on one pass over untouched soil instead of the stationary soil
+    /// column (`unloading` and `rule` then do not apply: the rolling drum has the continuous law).
+    pub rolling: bool,
 }
 
 impl Default for Variant {
     fn default() -> Self {
-        Variant { m_1: None, m_d: None, moment_scale: 1.0, f_v: 33.0, unloading: UnloadingLaw::default(), rule: PhaseRule::default() }
+        Variant { m_1: None, m_d: None, moment_scale: 1.0, f_v: 33.0, unloading: UnloadingLaw::default(), rule: PhaseRule::default(), rolling: false }
     }
 }
 
@@ -40,12 +43,19 @@ impl Variant {
         p.validate()?;
         Ok(p)
     }
+
+    /// The soils the variant can run on: the rolling drum's untouched soil lies on the compaction path,
+    /// between the loose and the dense Table 4-6 soils.
+    pub fn eps_range(&self) -> (f64, f64) {
+        if self.rolling { (0.34, 0.87) } else { (0.2, 0.95) }
+    }
 }
 
 /// Regime and summary of `variant` on soil `eps`.
 pub fn run(variant: &Variant, eps: f64, opts: SimOptions) -> Result<Summary, String> {
-    let p = variant.apply(crate::params::baseline(eps).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
-    simulate_standalone(&p, variant.f_v, opts)
+    let data = crate::params::Data::load().map_err(|e| e.to_string())?;
+    let p = variant.apply(data.params(eps).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
+    if variant.rolling { simulate_rolling(&p, data.rolling, data.speed, variant.f_v, opts) } else { simulate_standalone(&p, variant.f_v, opts) }
 }
 
 /// Severity order of the regimes (continuous < uplift < double jump < chaotic).
@@ -85,9 +95,10 @@ pub struct Boundaries {
 }
 
 pub fn boundaries(variant: &Variant, tol: f64, opts: SimOptions) -> Result<Boundaries, String> {
+    let (lo, hi) = variant.eps_range();
     Ok(Boundaries {
-        uplift: onset(variant, Regime::PartialUplift, 0.2, 0.95, 16, tol, opts)?,
-        double_jump: onset(variant, Regime::DoubleJump, 0.6, 0.95, 15, tol, opts)?,
+        uplift: onset(variant, Regime::PartialUplift, lo, hi, 16, tol, opts)?,
+        double_jump: onset(variant, Regime::DoubleJump, 0.6, hi, 15, tol, opts)?,
     })
 }
 

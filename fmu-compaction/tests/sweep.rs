@@ -39,3 +39,25 @@ fn double_jump_onset_near_0835_irrespective_of_drum_load() {
     let spread = found.iter().cloned().fold(f64::MIN, f64::max) - found.iter().cloned().fold(f64::MAX, f64::min);
     assert!(spread < 0.02, "onsets {found:?}");
 }
+
+/// The rolling variant (one pass over untouched soil, `Variant::rolling`) on the compaction path:
+/// continuous contact on the loose soil, a double jump with its f_v/2 line on the dense one, and
+/// near the uplift onset the classifier's period-2 reading of the drum's slightly unequal cycles
+/// (measured: "double jump" at eps 0.64 with |F(f_v/2)| / |F(f_v)| = 0.01) is partial uplift.
+#[test]
+fn rolling_variant_needs_the_subharmonic_for_a_double_jump() {
+    let v = Variant { rolling: true, ..Variant::default() };
+    let opts = SimOptions::default();
+    let at = |eps: f64| run(&v, eps, opts).unwrap();
+    let (loose, mid, dense) = (at(0.34), at(0.64), at(0.87));
+    eprintln!("rolling: 0.34 {:?} {:.2}, 0.64 {:?} {:.2}, 0.87 {:?} {:.2}", loose.regime, loose.subharmonic_force, mid.regime, mid.subharmonic_force, dense.regime, dense.subharmonic_force);
+    assert_eq!(loose.regime, Regime::ContinuousContact);
+    assert_eq!(mid.regime, Regime::PartialUplift);
+    assert!(mid.subharmonic_force < fmu_compaction::sim::SUBHARMONIC_MIN && mid.liftoffs_per_cycle > 0.5);
+    assert_eq!(dense.regime, Regime::DoubleJump);
+    assert!(dense.subharmonic_force >= fmu_compaction::sim::SUBHARMONIC_MIN);
+    // Untouched soil off the compaction path is refused, naming the range.
+    let e = run(&v, 0.3, opts).unwrap_err();
+    assert!(e.contains("eps") && e.contains("0.34"), "{e}");
+    assert_eq!(v.eps_range(), (0.34, 0.87));
+}

@@ -62,6 +62,7 @@ pub fn run(inp: &Inputs, scratch: &Path, quick: bool) -> Result<(String, Vec<Sta
     let at_cg = Inputs { layout: fmu_ride::calibration::SensorLayout::default(), excitation: super::tables::nominal_excitation(&inp.thesis)?, ..inp.clone() };
     let lin = transit_values(&at_cg, Machine::SixCyl, Variant::Dof12, &syms)?;
     let _ = writeln!(md, "6cyl, 12-DOF, cushion seat, {speed_kmh} km/h on the identified track (built-in terrain, seed 1), step 1 ms, {} s recorded after {from} s; every Ride.fmu parameter and the cushion set from the data the library uses. Band rms 0.5-20 Hz from a Welch PSD (0.25 Hz resolution, 75% overlap) vs the frequency-domain rms (Eqs 4.12-4.17, 5.1). Tolerance {:.0}% (statistics of a finite random record: a 30 s record deviates by about 10%, the 120 s record by about 2%).\n\n| sensor | co-simulation | frequency domain | deviation | verdict |\n|---|---|---|---|---|", stop - from, 100.0 * TOLERANCE);
+    // The deviation of largest magnitude, with its sign.
     let mut worst: f64 = 0.0;
     for (k, (sym, col)) in CHANNELS.iter().enumerate() {
         let x = out.recording.column(col).ok_or_else(|| format!("transit co-simulation: no column {col}"))?;
@@ -70,7 +71,9 @@ pub fn run(inp: &Inputs, scratch: &Path, quick: bool) -> Result<(String, Vec<Sta
         let a = evaluation::psd::rms_between(&psd, TRANSIT_BAND.0, TRANSIT_BAND.1).map_err(|e| e.to_string())?;
         let l = lin[k].ok_or("no linear value")?;
         let d = a / l - 1.0;
-        worst = worst.max(d.abs());
+        if d.abs() > worst.abs() {
+            worst = d;
+        }
         let _ = writeln!(md, "| {sym} ({col}) | {a:.4} | {l:.4} | {:+.2}% | {} |", 100.0 * d, if d.abs() <= TOLERANCE { "ok" } else { "**outside**" });
     }
     let _ = writeln!(md);
@@ -78,7 +81,7 @@ pub fn run(inp: &Inputs, scratch: &Path, quick: bool) -> Result<(String, Vec<Sta
         what: "the co-simulated transit vehicle (Terrain + Ride.fmu + Seat.fmu) reproduces the frequency-domain transit rms (6cyl 12-DOF)".into(),
         thesis: "(consistency of our two paths)".into(),
         ours: format!("worst of {} sensors {:+.1}%", CHANNELS.len(), 100.0 * worst),
-        holds: worst <= TOLERANCE,
+        holds: worst.abs() <= TOLERANCE,
         note: format!("within {:.0}%", 100.0 * TOLERANCE),
     };
     Ok((md, vec![st]))

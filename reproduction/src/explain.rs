@@ -96,7 +96,7 @@ pub fn probe_table(inp: &Inputs, tables: &[Table], probes: &[Probe], base_mode: 
     let _ = inp;
     let mut s = String::from("## Sensitivity of the nominal 6cyl cells to the omitted parameters
 
-Each row changes one group the thesis does not print and gives ours(changed) / ours(adopted) for seven cells, and the worst deviation of the 12-DOF natural frequencies from Table 4-3 after the change. A group that moves an rms cell strongly while the frequencies stay put can only be identified from the rms tables (the joint calibration of issue item 2, which fitted the adopted set).
+Each row changes one group the thesis does not print and gives ours(changed) / ours(adopted) for seven cells, and the worst deviation of the 12-DOF natural frequencies from Table 4-3 after the change. A group that moves an rms cell strongly while the frequencies stay put can only be identified from the rms tables (the joint calibration, section \"Joint calibration\", which fitted the adopted set).
 
 ");
     let _ = writeln!(s, "| change | {} | worst 12-DOF mode deviation |
@@ -177,7 +177,7 @@ pub fn identification(_inp: &Inputs, tables: &[Table]) -> Result<String, String>
             if e.source.starts_with("Table 4-1") {
                 continue;
             }
-            let src: String = e.source.split(':').next().unwrap_or("").chars().take(60).collect();
+            let src = super::report::clip(e.source.split(':').next().unwrap_or(""), 60);
             let _ = writeln!(s, "| {} | {name} | {:.6} {} | {src} |", m.key(), e.value, e.unit);
         }
     }

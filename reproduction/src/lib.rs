@@ -217,20 +217,20 @@ pub fn with_adopted_cushion(text: &str, k_h: f64, c_h: f64, f_h: f64, zeta_h: f6
 /// identification alone, and what each table reaches when fitted alone.
 fn calibration_section(base: &Inputs, fit: &calibrate::Fit, tables: &[Table], summary: &mut String) -> Result<(String, String), String> {
     let c = &fit.calibration;
-    let mut md = String::from("## Joint calibration of the omitted parameters (issue item 2)\n\n");
+    let mut md = String::from("## Joint calibration of the omitted parameters\n\n");
     let met = tables.iter().filter(|t| t.target).all(|t| t.rms_log().is_none_or(|r| r <= report::RMS_LOG_TARGET));
     let cells_ok = tables.iter().filter(|t| t.target).all(|t| t.failures() == 0);
-    let _ = writeln!(md, "Fitted by `{}` ({} local starts incl. the identified point and one global start (differential evolution, then the local search), seed {}, {} objective evaluations on a coarser integration grid; the tables are evaluated at full resolution) and committed in `fmu-ride/data/calibration.toml`, which fmu-ride applies on top of its frequency identification: it is the parameter set of the FMUs and of every table in this report. Objective {:.4}; with the frequency identification alone (nominal levels, sensors at the c.g.) {:.4}. One set for both machines (same operator station, mounts, seat and instrumentation, Table 4-1 and section 3.2); Table 5-4 (the seat rows, on Table 4-1's softer cushion) is fitted too, as the only table that isolates the cushion damping; the objective holds every natural frequency, z_h included, within issue 3's {}% band wherever it can (a steep penalty from 2.5%).\n", c.command, c.starts, c.seed, c.evaluations, fit.objective, fit.identified_objective, 100.0 * calibrate::MODE_BAND);
+    let _ = writeln!(md, "Fitted by `{}` ({} local starts incl. the identified point and one global start (differential evolution, then the local search), seed {}, {} objective evaluations on a coarser integration grid; the tables are evaluated at full resolution) and committed in `fmu-ride/data/calibration.toml`, which fmu-ride applies on top of its frequency identification: it is the parameter set of the FMUs and of every table in this report. Objective {:.4}; with the frequency identification alone (nominal levels, sensors at the c.g.) {:.4}. One set for both machines (same operator station, mounts, seat and instrumentation, Table 4-1 and section 3.2); Table 5-4 (the seat rows, on Table 4-1's softer cushion) is in the objective too, as the only table that isolates the cushion damping, but not among the nine tables of the rms target; the objective holds every natural frequency, z_h included, within a {}% band wherever it can (a steep penalty from 2.5%).\n", c.command, c.starts, c.seed, c.evaluations, fit.objective, fit.identified_objective, 100.0 * calibrate::MODE_BAND);
     md += &calibrate::markdown(c, &calibrate::identified_point(base));
     let _ = writeln!(md, "\nTarget (rms ln <= {} in every model table, every cell within tolerance): {}.\n", report::RMS_LOG_TARGET, if met && cells_ok { "**met**" } else { "**not met**; what keeps each cell out is in its reason, and the per-table fits below show which tables cannot reach the target even alone" });
-    let _ = writeln!(md, "With the frequency identification alone (for comparison):\n\n{}", report::summary(&fit.identified_tables));
+    let _ = writeln!(md, "With the frequency identification alone (for comparison):\n\n{}", report::summary(&fit.identified_tables, &fit.tables.iter().map(|t| t.id).collect::<Vec<_>>()));
     // The cushion contradiction, measured: the same calibration with Table 4-1's printed k_h.
     let printed = base.thesis.f64(&["vehicle", "6cyl", "k_h_z"])?;
     let mut x = c.x.clone();
     let i = fmu_ride::calibration::UNKNOWNS.iter().position(|u| u.name == "f_h").ok_or("no f_h unknown")?;
     x[i] = (printed / base.s6.m_h).sqrt() / (2.0 * std::f64::consts::PI);
     let soft = calibrate::target_tables(&base.calibrated(&x))?;
-    let _ = writeln!(md, "The same calibration with Table 4-1's printed cushion k_h = {printed} N/m (f_h = {:.2} Hz instead of {:.2} Hz), the other reading of the cushion contradiction (objective {:.3} instead of {:.3}):\n\n{}", x[i], c.x[i], calibrate::objective_of(&soft), fit.objective, report::summary(&soft));
+    let _ = writeln!(md, "The same calibration with Table 4-1's printed cushion k_h = {printed} N/m (f_h = {:.2} Hz instead of {:.2} Hz), the other reading of the cushion contradiction (objective {:.3} instead of {:.3}):\n\n{}", x[i], c.x[i], calibrate::objective_of(&soft), fit.objective, report::summary(&soft, &fit.tables.iter().map(|t| t.id).collect::<Vec<_>>()));
     if !c.alone.is_empty() {
         let _ = writeln!(md, "Each model table's lowest rms ln(ours/thesis) alone: a relaxation of the joint problem (the other tables, the cell tolerances and the natural-frequency band ignored; the same unknowns and bounds), searched globally (differential evolution over the whole bounded space with the joint optimum among its members, twice the joint start's budget, then the local search from its best; coarse grid). A table above {} here cannot meet the target jointly either, as far as this search finds: no parameter set within the bounds brings it there even at the cost of every other table.\n\n| table | joint fit | lowest alone | reachable alone |\n|---|---|---|---|", report::RMS_LOG_TARGET);
         let mut limits = String::new();
@@ -269,7 +269,7 @@ pub fn run(opts: &Options) -> Result<Outcome, String> {
     let inp = fit.inputs.clone();
     let tables = linear_tables(&inp)?;
     let mut statements = conclusions(&inp, &tables)?;
-    let mut figures = figures::linear(&inp, &opts.out)?;
+    let linear_figures = figures::linear(&inp, &opts.out)?;
     let comp = if opts.linear_only { None } else { Some(compaction::run(&inp, repo, opts)?) };
     let cosim_md = if opts.linear_only {
         String::new()
@@ -280,15 +280,18 @@ pub fn run(opts: &Options) -> Result<Outcome, String> {
     };
     if let Some(c) = &comp {
         statements.extend(c.statements.clone());
-        figures.extend(c.figures.clone());
     }
+    let figures: Vec<PathBuf> = linear_figures.iter().chain(comp.iter().flat_map(|c| &c.figures)).map(|f| f.path.clone()).collect();
+    // The tables the calibration's objective contains (the nine target tables and Table 5-4).
+    let fitted: Vec<&str> = fit.tables.iter().map(|t| t.id).collect();
 
     let mut summary_lines = String::new();
     let mut md = String::new();
-    let _ = writeln!(md, "# Reproduction of the thesis's results\n\nGenerated by `harness reproduce{}` from the committed parameter data (`fmu-ride/data/*.toml`, `fmu-compaction/data`), the thesis values in `reference/thesis-tables.toml`. Do not edit by hand.\n", if opts.quick { " --quick" } else { "" });
-    let _ = writeln!(md, "Tolerances (issue, reproduction item 2): vertical and pitch cells within 15%, fore-aft cells within 30%, per-table rms of ln(ours/thesis) at most {} over the nine model tables 4-2, 4-3, 4-4, 4-5, 5-1, 5-2, 5-3, 5-5, 5-6. Deviations are measured and explained, not tuned away: the parameters the thesis omits are fmu-ride's identification from the natural frequencies refined by the joint calibration on the published tables, both reproducible commands (see \"What is identified from what\" and \"Joint calibration\").\n", report::RMS_LOG_TARGET);
+    let _ = writeln!(md, "# Reproduction of the thesis's results\n\nGenerated by `harness reproduce{}` from the committed parameter data (`fmu-ride/data/*.toml`, `fmu-compaction/data`), the thesis values in `reference/thesis-tables.toml`. Do not edit by hand. A one-page summary comes first; the appendix has every table, cell, reason and figure.\n", if opts.quick { " --quick" } else { "" });
     let (cal_md, cal_top) = calibration_section(&base, &fit, &tables, &mut summary_lines)?;
-    let _ = writeln!(md, "## Summary per table\n\nWith the adopted parameter set (fmu-ride's frequency identification and its joint calibration, section \"Joint calibration\"): {cal_top}\n\n{}", report::summary(&tables));
+    md += &report::front_page(&tables, &fitted, &statements, &format!("With the adopted parameter set (fmu-ride's frequency identification and its joint calibration): {cal_top}"), comp.as_ref().map_or("", |c| c.headline.as_str()), opts.quick);
+    let _ = writeln!(md, "# Appendix\n\nContents: tolerances; the checked statements; what is identified from what; the co-simulation cross-check; every table with its figures; compaction (section 4.7 and the section 5.3 sweeps, stationary and rolling); the joint calibration; the list of figures.\n");
+    let _ = writeln!(md, "## Tolerances\n\nVertical and pitch cells within 15%, fore-aft cells within 30%, per-table rms of ln(ours/thesis) at most {} over the nine model tables 4-2, 4-3, 4-4, 4-5, 5-1, 5-2, 5-3, 5-5, 5-6 (the target). Deviations are measured and explained, not tuned away: the parameters the thesis omits are fmu-ride's identification from the natural frequencies refined by the joint calibration on the published tables, both reproducible commands (see \"What is identified from what\" and \"Joint calibration\").\n", report::RMS_LOG_TARGET);
     let _ = writeln!(md, "## Section 6.2 conclusions and compaction findings as checked statements\n\n{}", report::statements(&statements));
     let _ = writeln!(md, "{}", explain::identification(&inp, &tables)?);
     let (probes, base_mode) = explain::probes(&inp)?;
@@ -297,15 +300,19 @@ pub fn run(opts: &Options) -> Result<Outcome, String> {
     let _ = writeln!(md, "## Tables\n");
     for t in &tables {
         md += &report::table(t);
+        // The transit PSDs (Figures 4-3..4-6) under the transit table of their machine.
+        for f in linear_figures.iter().filter(|f| f.caption.contains(&format!("cells of Table {}.", t.id))) {
+            md += &f.embed();
+        }
     }
     if let Some(c) = &comp {
         md += &c.markdown;
     }
     md += &cal_md;
     let _ = writeln!(md, "## Figures\n");
-    for f in &figures {
-        let name = f.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned());
-        let _ = writeln!(md, "- [{name}]({name})");
+    for f in linear_figures.iter().chain(comp.iter().flat_map(|c| &c.figures)) {
+        let name = f.path.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned());
+        let _ = writeln!(md, "- [{name}]({name}): {}", f.caption);
     }
     let report_path = opts.out.join("REPRODUCTION.md");
     std::fs::write(&report_path, &md).map_err(|e| format!("cannot write {}: {e}", report_path.display()))?;
@@ -313,7 +320,7 @@ pub fn run(opts: &Options) -> Result<Outcome, String> {
     let mut summary = String::new();
     let _ = writeln!(summary, "Reproduction of the thesis ({} tables, {} statements):", tables.len(), statements.len());
     for t in &tables {
-        let _ = writeln!(summary, "  Table {:<4} rms ln(ours/thesis) {:>6}  {:>2}/{:<3} cells outside tolerance{}", t.id, t.rms_log().map_or("-".into(), |x| format!("{x:.3}")), t.failures(), t.rows.len(), if t.target { "" } else { "  (not in the fit target)" });
+        let _ = writeln!(summary, "  Table {:<4} rms ln(ours/thesis) {:>6}  {:>2}/{:<3} cells outside tolerance{}", t.id, t.rms_log().map_or("-".into(), |x| format!("{x:.3}")), t.failures(), t.rows.len(), match report::role(t, &fitted) { "target (fitted)" => String::new(), r => format!("  ({r})") });
     }
     let holds = statements.iter().filter(|s| s.holds).count();
     let _ = writeln!(summary, "  statements: {holds} of {} hold", statements.len());

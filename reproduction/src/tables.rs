@@ -492,7 +492,7 @@ pub fn sensitivity(inp: &Inputs) -> Result<Vec<Table>, String> {
     sensitivity_tables(inp, true, None)
 }
 
-/// Tables 5-2..5-8; `all = false` leaves out 5-4 and 5-8 (not in the fit target), for the calibration's inner loop.
+/// Tables 5-2..5-8; `all = false` leaves out 5-4 and 5-8 (not in the rms target; the calibration adds 5-4 on its own), for the calibration's inner loop.
 /// `only`: compute that table alone (the calibration's per-table fits).
 pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result<Vec<Table>, String> {
     let want = |id: &str| only.is_none_or(|o| o == id);

@@ -36,6 +36,21 @@ fn report_is_written_and_the_drum_suspension_statement_is_evaluated() {
     for id in ["4-2", "4-3", "4-4", "4-5", "5-1", "5-2", "5-3", "5-4", "5-5", "5-6", "5-8"] {
         assert!(text.contains(&format!("### Table {id}:")), "Table {id} missing from REPRODUCTION.md");
     }
+    // A one-page summary first, the detail in the appendix, no internal references; Table 5-4
+    // is fitted but not in the rms target, and the report says so in one way.
+    let (summary, appendix) = text.split_once("\n# Appendix\n").expect("summary, then appendix");
+    assert!(summary.contains("## Summary") && summary.contains("the objective is the calibration's figure of merit"), "{summary}");
+    assert!(summary.lines().count() < 80, "the summary is {} lines", summary.lines().count());
+    assert!(appendix.contains("### Table 4-4:") && !summary.contains("### Table"));
+    assert!(!text.contains("issue item") && !text.contains("issue 3") && !text.contains("fit target"), "internal references");
+    assert!(summary.contains("| 5-4 | 8 |") && summary.lines().any(|l| l.starts_with("| 5-4 |") && l.ends_with("| fitted, not in the target |")));
+    // The transit PSDs sit under their tables with captions.
+    let t45 = appendix.find("### Table 4-5:").unwrap();
+    let fig = appendix.find("![fig4-4-6cyl-vertical-psd.png]").unwrap();
+    assert!(fig > t45 && fig < appendix.find("### Table 5-1:").unwrap());
+    // The source column is cut at a word boundary.
+    assert_eq!(reproduction::report::clip("engine mount height from the z_e mode", 20), "engine mount height...");
+    assert_eq!(reproduction::report::first_sentence("cab c.g. 0.3 m up. Then more", 100), "cab c.g. 0.3 m up");
     // The pneumatic-suspension statement is the ratio of two Table 5-2 cells.
     let t52 = o.tables.iter().find(|t| t.id == "5-2").unwrap();
     let get = |prefix: &str| t52.rows.iter().find(|r| r.label.starts_with(prefix) && r.label.ends_with("vertical a_w")).unwrap().ours.unwrap();
