@@ -76,13 +76,15 @@ fn analytic_signals_cannot_be_exported() {
     assert!(e.contains("signal 's' is a built-in analytic source: give the signal FMU"), "{e}");
 }
 
-/// The compaction scenario (its constant ground is a Signal.fmu component in the package) run by
-/// libcosim equals the harness's Jacobi run of the system file; the OMSimulator annotation is
-/// written only when asked for, and libcosim ignores it.
+/// The compaction scenario with the rolling drum (`soil.model = 1`, set explicitly so that a change
+/// of the default does not drop it; its constant ground is a Signal.fmu component in the package)
+/// run by libcosim equals the harness's Jacobi run of the system file, the drum's travel and rut
+/// included; the OMSimulator annotation is written only when asked for, and libcosim ignores it.
 #[test]
 fn libcosim_runs_the_exported_compaction_scenario_to_the_same_result() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../harness/scenarios/compaction.toml");
-    let mut sys = System::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let text = std::fs::read_to_string(&path).unwrap().replacen("record = [", r#"record = ["compaction.drum.x", "compaction.soil.rut_depth", "#, 1);
+    let mut sys = System::parse_with(&text, &path, &["compaction.soil.model=1".to_string()]).unwrap_or_else(|e| panic!("{e}"));
     sys.experiment.stop = 0.3;
     sys.experiment.algorithm = cosim::system::Algorithm::Jacobi;
     sys.output.statistics_from = None;
@@ -90,6 +92,11 @@ fn libcosim_runs_the_exported_compaction_scenario_to_the_same_result() {
     let ours = cosim::run::run(&sys, None, false, false).unwrap().recording;
     let ours_z = *ours.column("compaction.drum.z").unwrap().last().unwrap();
     let ours_a = *ours.column("seat.operator.a").unwrap().last().unwrap();
+    let ours_x = *ours.column("compaction.drum.x").unwrap().last().unwrap();
+    let ours_rut = *ours.column("compaction.soil.rut_depth").unwrap().last().unwrap();
+    // The drum rolls at the data file's 3 km/h: 0.25 m in 0.3 s, leaving a rut behind its patch.
+    assert!((ours_x - 0.3 / 3.6 * 3.0).abs() < 1e-9, "drum.x {ours_x}");
+    assert!(ours_rut > 1e-3, "rut depth {ours_rut}");
     let mut options = cosim::ssp::Options { terrain_fmu: project_fmu("Terrain"), signal_fmu: Some(project_fmu("Signal")), annotate_omsimulator: false };
     let plain = scratch().join("compaction-plain.ssp");
     cosim::ssp::export_with(&sys, &options, &plain).unwrap_or_else(|e| panic!("{e}"));
@@ -117,6 +124,8 @@ s = ex.slave_index_from_instance_name("seat")
 rc = {{v.name.decode(): v.reference for v in ex.slave_variables(c)}}
 rs = {{v.name.decode(): v.reference for v in ex.slave_variables(s)}}
 ex.simulate_until(target_time=300000000)
+print(repr(obs.last_real_values(c, [rc["drum.x"]])[0]))
+print(repr(obs.last_real_values(c, [rc["soil.rut_depth"]])[0]))
 print(repr(obs.last_real_values(c, [rc["drum.z"]])[0]))
 print(repr(obs.last_real_values(s, [rs["operator.a"]])[0]))
 "#,
@@ -125,8 +134,11 @@ print(repr(obs.last_real_values(s, [rs["operator.a"]])[0]))
     let o = std::process::Command::new(python()).args(["-c", &script]).output().unwrap();
     assert!(o.status.success(), "libcosimpy failed (pip install libcosimpy):\n{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
-    let lines: Vec<f64> = stdout.lines().rev().take(2).map(|l| l.trim().parse().unwrap_or_else(|_| panic!("libcosim printed {stdout}"))).collect();
-    let (theirs_a, theirs_z) = (lines[0], lines[1]);
+    let lines: Vec<f64> = stdout.lines().rev().take(4).map(|l| l.trim().parse().unwrap_or_else(|_| panic!("libcosim printed {stdout}"))).collect();
+    let (theirs_a, theirs_z, theirs_rut, theirs_x) = (lines[0], lines[1], lines[2], lines[3]);
+    println!("rolling drum, libcosim vs harness: drum.z {:.1e}, operator.a {:.1e}, rut {:.1e}, drum.x {:.1e} (relative)", (theirs_z / ours_z - 1.0).abs(), (theirs_a / ours_a - 1.0).abs(), (theirs_rut / ours_rut - 1.0).abs(), (theirs_x / ours_x - 1.0).abs());
+    assert!((theirs_x - ours_x).abs() <= 1e-12 * ours_x, "drum.x: libcosim {theirs_x} vs harness {ours_x}");
+    assert!((theirs_rut - ours_rut).abs() <= 1e-9 * ours_rut, "soil.rut_depth: libcosim {theirs_rut} vs harness {ours_rut}");
     assert!(ours_z.abs() > 1e-5 && ours_a.abs() > 1e-3, "the drum and the operator move: {ours_z} {ours_a}");
     // Measured 9e-11 of drum.z and 7e-9 of operator.a on the stationary soil, 4.3e-8 of
     // operator.a with the rolling drum (the terrain-seat package above agrees to 1e-12; the cause
