@@ -10,7 +10,8 @@
 //! - `boundary`: per-call cost of fmi2DoStep / fmi2SetReal / fmi2GetReal on a trivial model
 //!   through the slave layer (fmi2-slave's generic C bodies, in-process) and through the harness's
 //!   import (Seat.fmu, dlopen).
-//! - `compaction`: 7-DOF ride + seat + compaction FMU at its 1e-4 s step.
+//! - `compaction`: 7-DOF ride + seat + compaction FMU at its 1e-4 s step, rolling drum and
+//!   stationary soil, against the transit vehicle's cost per step in the same run (goal <= 5x).
 //! - `third-party`: libcosim (libcosimpy) and FMPy's simulate_ssp on the SSP `harness export-ssp`
 //!   writes for the same vehicle, same step, same recording (harness/benches/thirdparty.py).
 //! - `sweep`: a sweep of independent runs on 1 and on 2 (all) cores.
@@ -20,6 +21,7 @@
 //! - `profile` (only on request): the three-FMU vehicle's loop alone, for `perf record`.
 
 mod boundary;
+mod compaction;
 mod floor;
 mod memory;
 mod seeds;
@@ -31,6 +33,7 @@ pub use boundary::{Trivial, TrivialSlave, ns_per_call};
 pub use floor::{Direct, DirectLoop, MONOLITHIC_COLUMNS, Monolithic};
 pub use memory::{Reduce, StreamCsv, peak_rss_kb};
 use boundary::boundary;
+use compaction::compaction;
 use memory::{memory, memory_child};
 use seeds::seeds;
 use sweep::sweep;
@@ -241,18 +244,7 @@ pub fn run(opts: &Options) -> Result<String> {
         boundary(&mut t)?;
     }
     if on("compaction") {
-        let sys = load_system(&repo_root().join("harness/scenarios/compaction.toml"), None, &[])?;
-        let (tm, _) = time_master(&sys)?;
-        t.row(
-            &format!(
-                "compaction vehicle (7-DOF ride + seat + compaction FMU), {:e} s, {} s, record every {}",
-                sys.experiment.step,
-                sys.experiment.stop,
-                sys.output.every.unwrap_or(1)
-            ),
-            format!("{:.2} us/step", tm.per_step_us()),
-            format!("{} steps in {}, load {}", tm.steps, secs(tm.run_s), secs(tm.load_s)),
-        );
+        compaction(opts, &mut t)?;
     }
     if on("third-party") {
         third_party(opts, harness_fmu_s, &mut t)?;
