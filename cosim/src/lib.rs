@@ -26,6 +26,7 @@ pub mod inspect;
 pub mod master;
 pub mod record;
 pub mod run;
+pub mod segments;
 pub mod shard;
 pub mod single;
 pub mod source;

@@ -53,6 +53,16 @@ impl Recording {
         self.columns.len() + 1
     }
 
+    /// The rows with these indices, as a recording of their own.
+    pub(crate) fn subset(&self, rows: &[usize]) -> Recording {
+        let w = self.width();
+        let mut r = Recording::new(self.columns.clone());
+        for &k in rows {
+            r.data.extend_from_slice(&self.data[k * w..(k + 1) * w]);
+        }
+        r
+    }
+
     pub fn rows(&self) -> usize {
         self.data.len() / self.width()
     }
@@ -271,6 +281,9 @@ pub struct Summary {
     pub variables: std::collections::BTreeMap<String, Stats>,
     /// ISO 2631-1 figures per evaluated variable (output.evaluate).
     pub evaluation: std::collections::BTreeMap<String, crate::evaluate::Figures>,
+    /// Figures per segment (output.segments).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub segments: Vec<crate::segments::Segment>,
 }
 
 impl Summary {

@@ -106,8 +106,17 @@ pub fn execute(system: &System, config: &Config) -> Result<Outcome> {
     }
     let stem = system.file.file_stem().map_or("system".to_string(), |s| s.to_string_lossy().into_owned());
     let columns = master.recorded_columns();
-    let evaluated: Vec<usize> =
-        system.output.evaluate.iter().filter_map(|s| columns.iter().position(|(n, _)| *n == s.variable)).collect::<std::collections::BTreeSet<_>>().into_iter().collect();
+    let segment_columns = system.output.segments.as_ref().map(crate::segments::columns).unwrap_or_default();
+    let evaluated: Vec<usize> = system
+        .output
+        .evaluate
+        .iter()
+        .map(|s| s.variable.as_str())
+        .chain(segment_columns)
+        .filter_map(|v| columns.iter().position(|(n, _)| *n == v))
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .collect();
     let rows = system.steps() / system.output.every.unwrap_or(1) + 2;
     let (memory, select) = if config.keep {
         (Recording::new(columns.clone()), None)
@@ -151,6 +160,7 @@ pub fn execute(system: &System, config: &Config) -> Result<Outcome> {
         warnings: master.warnings.clone(),
         variables: Default::default(),
         evaluation: Default::default(),
+        segments: Vec::new(),
     };
     if let Some(flag) = config.interrupt {
         master.set_interrupt(flag);
@@ -196,11 +206,32 @@ pub fn execute(system: &System, config: &Config) -> Result<Outcome> {
             }
         }
     }
+    if let Some(spec) = &system.output.segments
+        && error.is_none()
+    {
+        match crate::segments::segments(spec, &r.memory, &system.output.evaluate, fs) {
+            Ok(s) => summary.segments = s,
+            Err(err) => {
+                summary.status = Status::Partial;
+                summary.stopped = Some(Stopped { reason: format!("segments failed: {err}"), instance: None, time: summary.end, fmi_status: None });
+                error = Some(err);
+            }
+        }
+    }
     let csv_path = r.csv.as_ref().map(|c| c.path().to_path_buf());
     if let (Some(c), Some(s)) = (r.csv.take(), &summary_file) {
         publish(c, &summary, s)?;
+        if let (Some(spec), Some(p)) = (&system.output.segments, &csv_path) {
+            crate::record::write_atomically(&segments_file(p), crate::segments::csv(spec, &summary.segments).as_bytes())?;
+        }
     }
     Ok(Outcome { recording: r.memory, summary, csv: csv_path, summary_file, error })
+}
+
+/// Where the per-segment table of the results CSV `csv` goes: `<stem>-segments.csv` beside it.
+pub fn segments_file(csv: &Path) -> PathBuf {
+    let stem = csv.file_stem().map_or("results".to_string(), |s| s.to_string_lossy().into_owned());
+    csv.with_file_name(format!("{stem}-segments.csv"))
 }
 
 /// The status and the stop record of an error that ended a run.

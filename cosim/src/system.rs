@@ -106,6 +106,8 @@ pub struct OutputSpec {
     /// ISO 2631-1 evaluation of recorded accelerations.
     #[serde(default)]
     pub evaluate: Vec<crate::evaluate::EvaluateSpec>,
+    /// Figures per segment of the run (a stretch over which one recorded output keeps its value).
+    pub segments: Option<crate::segments::SegmentSpec>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -498,6 +500,9 @@ impl System {
         let names: Vec<String> = recorded.iter().map(|(n, _)| n.clone()).collect();
         for e in &self.output.evaluate {
             crate::evaluate::check(e, &names).map_err(|p| self.err(p))?;
+        }
+        if let Some(seg) = &self.output.segments {
+            crate::segments::check(seg, &names).map_err(|p| self.err(p))?;
         }
         let order = match &self.experiment.order {
             Some(list) => {

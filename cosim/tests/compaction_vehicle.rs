@@ -38,3 +38,60 @@ fn compaction_under_the_vehicle_keeps_the_stand_alone_regime_and_peak_force() {
         assert!((ratio - 1.0).abs() < 0.02, "eps {eps}: peak soil force {peak} N under the vehicle vs {} N stand-alone", alone.peak_force);
     }
 }
+
+/// harness/scenarios/compaction-passes.toml: ten passes of the coupled vehicle with the rolling
+/// drum over one lane, its per-pass figures from `[output.segments]`, against fmu-compaction's
+/// stand-alone pass study on the same lane (`sim::passes`: the frame m_1 - m_d on the mounts
+/// instead of the 7-DOF chassis, the same strip, speed, soil and summarised middle).
+#[test]
+fn passes_of_the_coupled_vehicle_follow_the_stand_alone_pass_study() {
+    let _ = (project_fmu("Compaction"), project_fmu("Ride"), project_fmu("Seat"));
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../harness/scenarios/compaction-passes.toml");
+    let system = System::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let out = cosim::run::run(&system, None, false, false).unwrap_or_else(|e| panic!("{e}"));
+    let seg = &out.summary.segments;
+    assert_eq!(seg.len(), 10, "ten passes of 12 s in 120 s");
+    let data = fmu_compaction::Data::load().unwrap();
+    let plan = fmu_compaction::sim::PassPlan { eps0: 0.34, f_v: 33.0, speed: data.speed, length: 10.0, margin: 1.0, n: 10 };
+    let alone = fmu_compaction::sim::passes(&fmu_compaction::baseline(0.34).unwrap(), data.rolling, plan).unwrap();
+    let mean = |g: &cosim::segments::Segment, n: &str| g.mean[&format!("compaction.{n}")];
+    let regime = |g: &cosim::segments::Segment| g.mode["compaction.regime"];
+    for (g, a) in seg.iter().zip(&alone) {
+        let e = &g.evaluation["seat.operator.a"];
+        eprintln!(
+            "pass {}: rut {:.2} mm (stand-alone {:.2}), eps {:.3}, regime {} ({:?}), CMV {:.1} ({:.1}), RMV {:.2} ({:.2}), k_b {:.1} MN/m ({:.1}); operator a_w {:.3} m/s2, A(8) {:.3}",
+            g.value,
+            1e3 * mean(g, "soil.rut_depth"),
+            1e3 * a.rut,
+            mean(g, "soil.eps"),
+            regime(g),
+            a.regime(),
+            mean(g, "ccc.cmv"),
+            a.cmv,
+            mean(g, "ccc.rmv"),
+            a.rmv,
+            1e-6 * mean(g, "ccc.k_b"),
+            1e-6 * a.k_b,
+            e.a_w,
+            e.a8.unwrap()
+        );
+    }
+    // Every pass deepens the rut by less than the one before (the soil stiffens along its path).
+    let ruts: Vec<f64> = seg.iter().map(|g| mean(g, "soil.rut_depth")).collect();
+    let added: Vec<f64> = std::iter::once(ruts[0]).chain(ruts.windows(2).map(|w| w[1] - w[0])).collect();
+    assert!(added.iter().all(|d| *d > 0.0) && added.windows(2).all(|w| w[1] < w[0]), "rut added per pass {added:?}");
+    // The rut agrees with the stand-alone study's within 1% (measured: 0.1% at most; the rut
+    // the drum leaves behind it, averaged over the middle, against the middle cells after the pass).
+    for (r, a) in ruts.iter().zip(&alone) {
+        assert!((r / a.rut - 1.0).abs() < 0.01, "pass {}: rut {r} vs stand-alone {}", a.pass, a.rut);
+    }
+    // The double jump shakes the operator more than the partial uplift before it (measured: a_w
+    // 0.009 at pass 9, 0.026 at pass 10).
+    let a_w = |k: usize| seg[k].evaluation["seat.operator.a"].a_w;
+    assert!(a_w(9) > 2.0 * a_w(8), "operator a_w {} at pass 10 vs {} at pass 9", a_w(9), a_w(8));
+    // The pass from which the drum double-jumps agrees with the stand-alone study's within one pass.
+    let first_dj = |codes: Vec<f64>| codes.iter().position(|c| *c == 3.0).map(|i| i + 1);
+    let ours = first_dj(seg.iter().map(regime).collect());
+    let theirs = first_dj(alone.iter().map(|a| a.regime() as i32 as f64).collect());
+    assert!(theirs.is_some() && ours.is_some_and(|o| o.abs_diff(theirs.unwrap()) <= 1), "double jump from pass {ours:?} vs stand-alone {theirs:?}");
+}

@@ -419,6 +419,34 @@ fn catch_interrupts() {
     }
 }
 
+/// The per-segment figures against the segment's value: one panel per averaged output, one for
+/// the most frequent values (integer codes), one per evaluated acceleration (a_w, and A(8) when
+/// an exposure time is given).
+fn segments_plot(spec: &cosim::segments::SegmentSpec, segs: &[cosim::segments::Segment], units: &[(String, Option<String>)], path: &std::path::Path) -> Result<(), String> {
+    use reproduction::figures::{Line, Marker, Panel, Series};
+    let unit = |n: &str| units.iter().find(|c| c.0 == n).and_then(|c| c.1.clone()).map_or(String::new(), |u| format!(", {u}"));
+    let x = format!("{} (segment)", spec.by);
+    let curve = |name: String, f: &dyn Fn(&cosim::segments::Segment) -> Option<f64>, color: usize| Series::line(name, segs.iter().filter_map(|g| f(g).map(|y| (g.value, y))).collect(), color).drawn(Line::Solid, Some(Marker::Circle));
+    let mut panels: Vec<Panel> = spec.mean.iter().map(|n| Panel::new(format!("mean of {n} per segment"), x.clone(), format!("{n}{}", unit(n)), vec![curve(n.clone(), &|g| g.mean.get(n).copied(), 0)])).collect();
+    if !spec.mode.is_empty() {
+        panels.push(Panel::new("most frequent value per segment", x.clone(), "value", spec.mode.iter().enumerate().map(|(i, n)| curve(n.clone(), &|g| g.mode.get(n).copied(), i).drawn(Line::Dotted, Some(Marker::Square))).collect()));
+    }
+    for n in segs.first().map(|g| g.evaluation.keys().cloned().collect::<Vec<_>>()).unwrap_or_default() {
+        let w = segs[0].evaluation[&n].weighting.clone();
+        let mut series = vec![curve(format!("a_w ({w})"), &|g| g.evaluation.get(&n).map(|f| f.a_w), 0), curve("a (unweighted)".into(), &|g| g.evaluation.get(&n).map(|f| f.a), 1).drawn(Line::Dashed, Some(Marker::Triangle))];
+        if segs[0].evaluation[&n].a8.is_some() {
+            series.push(curve("A(8)".into(), &|g| g.evaluation.get(&n).and_then(|f| f.a8), 2).drawn(Line::Dotted, Some(Marker::Square)));
+        }
+        panels.push(Panel::new(format!("{n}: ISO 2631-1 per segment"), x.clone(), "m/s2", series));
+    }
+    // The legend in a corner the curves leave free: below them where they rise to the right.
+    for p in &mut panels {
+        let rises = p.series.first().and_then(|s| Some(s.points.last()?.1 > s.points.first()?.1)).unwrap_or(false);
+        p.legend = if rises { reproduction::figures::Legend::LowerRight } else { reproduction::figures::Legend::UpperRight };
+    }
+    reproduction::figures::write(path, &panels).map(|_| ())
+}
+
 /// `harness run`: results streamed to disk, the summary on every exit path, the exit code by
 /// how the run ended.
 fn run_system(sys: &cosim::system::System, out: Option<&std::path::Path>, quiet: bool, timeout: Option<f64>) -> cosim::Result<ExitCode> {
@@ -453,6 +481,14 @@ fn run_system(sys: &cosim::system::System, out: Option<&std::path::Path>, quiet:
             f.range_hz[1],
             f.a8.map_or(String::new(), |a8| format!("  A(8) {a8:.3} m/s2: {}", f.eu_verdict.as_deref().unwrap_or("")))
         );
+    }
+    if let (Some(spec), Some(csv)) = (&sys.output.segments, &outcome.csv)
+        && !outcome.summary.segments.is_empty()
+    {
+        let table = cosim::run::segments_file(csv);
+        let plot = table.with_extension("png");
+        segments_plot(spec, &outcome.summary.segments, &outcome.recording.columns, &plot).map_err(cosim::Error::Other)?;
+        println!("segments ({} by {}): {}\nplot: {}", outcome.summary.segments.len(), spec.by, table.display(), plot.display());
     }
     use cosim::record::Status;
     let s = &outcome.summary;
