@@ -139,7 +139,7 @@ const DE_POPULATION: usize = 3 * UNKNOWNS.len();
 const ALONE_DE_FACTOR: usize = 2;
 
 /// Nelder-Mead on the unit cube (points clamped), `evals` objective evaluations at most.
-fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64], step: f64, evals: usize) -> (Vec<f64>, f64, usize) {
+pub fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64], step: f64, evals: usize) -> (Vec<f64>, f64, usize) {
     let n = start.len();
     let clamp = |v: Vec<f64>| v.into_iter().map(|x| x.clamp(0.0, 1.0)).collect::<Vec<f64>>();
     let mut pts: Vec<Vec<f64>> = vec![clamp(start.to_vec())];
@@ -201,7 +201,7 @@ fn uniform(state: &mut u64) -> f64 {
 /// `pop` members from `seeds` (kept as given) and seeded uniform points, until `evals`
 /// evaluations. Each generation's trials are drawn before any is evaluated and evaluated in
 /// parallel, so the result does not depend on the number of threads.
-fn differential_evolution(f: &(dyn Fn(&[f64]) -> f64 + Sync), n: usize, pop: usize, seeds: &[Vec<f64>], evals: usize, seed: u64) -> (Vec<f64>, f64, usize) {
+pub fn differential_evolution(f: &(dyn Fn(&[f64]) -> f64 + Sync), n: usize, pop: usize, seeds: &[Vec<f64>], evals: usize, seed: u64) -> (Vec<f64>, f64, usize) {
     let mut st = seed.max(1);
     let pop = pop.max(4);
     let mut xs: Vec<Vec<f64>> = seeds.iter().take(pop).cloned().collect();

@@ -11,6 +11,7 @@
 //! - [`figures`], PNGs
 //! - [`report`], REPRODUCTION.md
 //! - [`calibrate`], the joint calibration of the omitted parameters (`--calibrate`)
+//! - [`user_calibration`], a user's own machine fitted to their measurements (`harness calibrate`)
 
 pub mod calibrate;
 pub mod compaction;
@@ -21,6 +22,7 @@ pub mod linear;
 pub mod report;
 pub mod tables;
 pub mod thesis;
+pub mod user_calibration;
 
 use report::Statement;
 use std::fmt::Write as _;
