@@ -26,6 +26,8 @@ pub struct Options {
     pub outputs: Vec<String>,
     /// (name, value) start values and parameters, typed by the model description.
     pub start_values: Vec<(String, String)>,
+    /// A parameter file (as a system file's `parameter_file`); `start_values` override it.
+    pub parameter_file: Option<PathBuf>,
 }
 
 /// The instance's name in messages.
@@ -68,6 +70,11 @@ pub fn system(fmu: &Path, o: &Options) -> Result<System> {
     let mut instance = toml::Table::new();
     instance.insert("fmu".into(), toml::Value::String(fmu.to_string_lossy().into_owned()));
     instance.insert("parameters".into(), toml::Value::Table(parameters));
+    if let Some(file) = &o.parameter_file {
+        // The system is read relative to the FMU's folder; the file is the caller's.
+        let file = std::path::absolute(file).map_err(|e| Error::Io { path: file.clone(), source: e })?;
+        instance.insert("parameter_file".into(), toml::Value::String(file.to_string_lossy().into_owned()));
+    }
     let mut experiment = toml::Table::new();
     experiment.insert("start".into(), toml::Value::Float(start));
     experiment.insert("stop".into(), toml::Value::Float(stop));

@@ -75,6 +75,10 @@ pub struct InstanceSpec {
     pub fmu: PathBuf,
     #[serde(default)]
     pub parameters: toml::Table,
+    /// A parameter file (TOML, relative to this file): its `[parameters]` table gives start
+    /// values, e.g. the machine `harness calibrate` fitted; `parameters` and `--set` override it.
+    /// Its `[provenance]` table is for the reader. Read at parse time, merged into `parameters`.
+    pub parameter_file: Option<PathBuf>,
     /// Print the FMU's fmi2OK log messages and switch its debug logging on.
     #[serde(default)]
     pub verbose: bool,
@@ -211,9 +215,15 @@ impl System {
         let mut sys: System = doc.try_into().map_err(|e: toml::de::Error| err(format!("{e}")))?;
         sys.file = path.to_path_buf();
         let base = path.parent().unwrap_or(Path::new("."));
-        for spec in sys.instances.values_mut() {
+        for (name, spec) in sys.instances.iter_mut() {
             if spec.fmu.is_relative() {
                 spec.fmu = base.join(&spec.fmu);
+            }
+            if let Some(file) = &mut spec.parameter_file {
+                if file.is_relative() {
+                    *file = base.join(&*file);
+                }
+                spec.parameters = merge_parameter_file(file, &spec.parameters).map_err(|p| err(format!("instance '{name}': {p}")))?;
             }
             // Not where the file says: the FMU search path (fmu::locate), by file name.
             if let Some(found) = crate::fmu::locate::resolve(&spec.fmu) {
@@ -335,7 +345,10 @@ impl System {
                     .iter()
                     .enumerate()
                     .find(|(_, v)| v.name == var)
-                    .ok_or_else(|| self.err(format!("instance '{name}' ({}): no variable '{var}'{}", spec.fmu.display(), suggest(&var, md))))?;
+                    .ok_or_else(|| {
+                        let from = spec.parameter_file.as_ref().map_or(String::new(), |f| format!(" (set by parameters or by parameter_file {})", f.display()));
+                        self.err(format!("instance '{name}' ({}): no variable '{var}'{from}{}", spec.fmu.display(), suggest(&var, md)))
+                    })?;
                 let settable = match v.causality {
                     Causality::Parameter => v.variability != Variability::Constant,
                     Causality::Input => true,
@@ -569,6 +582,24 @@ fn same_file(a: &Path, b: &Path) -> bool {
 }
 
 /// `a = { b = 1 }` and `"a.b" = 1` both name the variable `a.b`.
+/// The parameters of `file`'s `[parameters]` table with `explicit` over them, flat (dotted
+/// names), so that a nested and a dotted spelling of one variable count as one.
+fn merge_parameter_file(file: &Path, explicit: &toml::Table) -> std::result::Result<toml::Table, String> {
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct ParameterFile {
+        parameters: toml::Table,
+        #[serde(rename = "provenance")]
+        _provenance: Option<toml::Table>,
+    }
+    let text = std::fs::read_to_string(file).map_err(|e| format!("parameter_file {}: {e}", file.display()))?;
+    let pf: ParameterFile = toml::from_str(&text).map_err(|e| format!("parameter_file {}: {e}", file.display()))?;
+    let mut flat = Vec::new();
+    flatten("", &pf.parameters, &mut flat);
+    flatten("", explicit, &mut flat);
+    Ok(flat.into_iter().collect())
+}
+
 fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
     for (k, v) in table {
         let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };

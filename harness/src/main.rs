@@ -55,6 +55,9 @@ struct FmuRunArgs {
     /// Start values and parameters: NAME VALUE NAME VALUE ...
     #[arg(long, num_args = 2.., value_names = ["NAME", "VALUE"])]
     start_values: Vec<String>,
+    /// Start values from a parameter file's [parameters] (e.g. `harness calibrate`'s); --start-values override it
+    #[arg(long, value_name = "TOML")]
+    parameter_file: Option<PathBuf>,
 }
 
 impl FmuRunArgs {
@@ -69,6 +72,8 @@ impl FmuRunArgs {
             Some("--output-variables")
         } else if !self.start_values.is_empty() {
             Some("--start-values")
+        } else if self.parameter_file.is_some() {
+            Some("--parameter-file (in a system file: parameter_file)")
         } else {
             None
         }
@@ -206,6 +211,21 @@ enum Command {
         #[arg(long, value_name = "FILE", num_args = 1.., conflicts_with = "calibrate")]
         merge: Vec<PathBuf>,
     },
+    /// Fit chosen ride parameters of your own machine to your measured modes (natural frequency,
+    /// damping ratio) and acceleration rms cells (an output's rms under a stated road and speed);
+    /// writes a parameter file of Ride.fmu start values with the fit's provenance, for a system
+    /// file's `parameter_file`. Formats: harness/README.md, "Calibrating your own machine".
+    Calibrate {
+        /// Your machine: a ride data file in the schema of fmu-ride/data/6cyl.toml
+        #[arg(long, value_name = "TOML")]
+        machine: PathBuf,
+        /// Your measurements and the unknowns to fit, with their intervals
+        #[arg(long, value_name = "TOML")]
+        targets: PathBuf,
+        /// The parameter file to write (default: <machine stem>-fitted.toml in the current directory)
+        #[arg(long, short, value_name = "FILE")]
+        out: Option<PathBuf>,
+    },
     /// Benchmarks: the transit vehicle through the master vs a minimal FMI loop and vs the
     /// monolithic in-process model, the FMI boundary per call, the compaction vehicle, libcosim
     /// and FMPy on the exported SSP, a sweep on 1 vs all cores, memory of long runs, `reproduce`
@@ -272,7 +292,8 @@ fn run_fmu(fmu: &std::path::Path, out: Option<PathBuf>, step: Option<f64>, stop:
         return Err(cosim::Error::Other("--start-values takes pairs: NAME VALUE NAME VALUE ...".into()));
     }
     let start_values = args.start_values.chunks(2).map(|p| (p[0].clone(), p[1].clone())).collect();
-    let options = cosim::single::Options { start: args.start, stop, step, input_file: args.input_file, outputs: args.output_variables, start_values };
+    let options =
+        cosim::single::Options { start: args.start, stop, step, input_file: args.input_file, outputs: args.output_variables, start_values, parameter_file: args.parameter_file };
     let stem = fmu.file_stem().map_or("model".into(), |s| s.to_string_lossy().into_owned());
     let csv = args.output_file.unwrap_or_else(|| out.unwrap_or_default().join(format!("{stem}.csv")));
     let recording = cosim::single::run(fmu, &options, &csv, progress)?;
@@ -363,6 +384,10 @@ fn run(cli: Cli) -> cosim::Result<ExitCode> {
             return run_system(&sys, out.as_deref(), quiet, timeout);
         }
         Command::FmuProxy => cosim::fmu::proxy::serve()?,
+        Command::Calibrate { machine, targets, out } => {
+            let out = out.unwrap_or_else(|| PathBuf::from(format!("{}-fitted.toml", machine.file_stem().map_or("machine".into(), |s| s.to_string_lossy().into_owned()))));
+            println!("{}", reproduction::user_calibration::run(&machine, &targets, &out).map_err(cosim::Error::Other)?);
+        }
         Command::Bench { only, transit_stop, memory_hours, python, memory_child, memory_mode, seeds, seed_stop, shard, shard_out, merge } => {
             let mut opts = harness::bench::Options { only, transit_stop, memory_hours, seeds, seed_stop, shard, shard_out, merge, ..Default::default() };
             if let Some(p) = python {

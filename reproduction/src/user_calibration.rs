@@ -32,9 +32,10 @@ pub const DEFAULT_BAND: [f64; 2] = [0.5, 20.0];
 /// the polish and the reported residuals on this one.
 pub const GRID: usize = 2000;
 const COARSE: usize = 10;
-/// Default budget of the global search (model evaluations); the local descents take up to a
-/// quarter of it each.
-pub const DEFAULT_EVALUATIONS: usize = 2000;
+/// Default budget of the global search: this many model evaluations per unknown, at least
+/// [`MIN_EVALUATIONS`]; the local descents take up to a quarter of it each.
+pub const EVALUATIONS_PER_UNKNOWN: usize = 300;
+pub const MIN_EVALUATIONS: usize = 600;
 
 /// Default bounds of an unknown without `min`/`max`: a factor of 2 about the machine file's
 /// value for a quantity that cannot be negative, +-0.5 m about it for a signed length.
@@ -224,10 +225,6 @@ impl Problem {
             12 => Variant::Dof12,
             _ => return Err(terr(format!("dof = {dof}: the model is 7 or 12 (the 2-DOF model has no seat, engine or cab)"))),
         };
-        let evaluations = t.evaluations.unwrap_or(DEFAULT_EVALUATIONS);
-        if !(100..=1_000_000).contains(&evaluations) {
-            return Err(terr(format!("evaluations = {evaluations} is outside [100, 1000000]")));
-        }
 
         if t.unknowns.is_empty() {
             return Err(terr("[unknowns] is empty: name at least one ride parameter to fit".into()));
@@ -260,6 +257,11 @@ impl Problem {
                 return Err(terr(format!("{at}: min = {min} must be below max = {max} {unit}")));
             }
             unknowns.push(Unknown { name: name.clone(), min, max, start });
+        }
+
+        let evaluations = t.evaluations.unwrap_or((EVALUATIONS_PER_UNKNOWN * unknowns.len()).max(MIN_EVALUATIONS));
+        if !(100..=1_000_000).contains(&evaluations) {
+            return Err(terr(format!("evaluations = {evaluations} is outside [100, 1000000]")));
         }
 
         // Which mode labels this model has (the machine's own vehicle).
@@ -616,7 +618,7 @@ excitation = { profile = "iso-C", speed_kmh = 8 }
     fn a_valid_file_gives_the_stated_defaults() {
         let p = parse(GOOD).unwrap();
         assert_eq!(p.variant, Variant::Dof12);
-        assert_eq!((p.seed, p.evaluations), (1, DEFAULT_EVALUATIONS));
+        assert_eq!((p.seed, p.evaluations), (1, MIN_EVALUATIONS));
         let k = &p.unknowns[0];
         assert_eq!((k.name.as_str(), k.start, k.min, k.max), ("k_d_z", 3.0e6, 1.5e6, 6.0e6));
         assert_eq!((p.unknowns[1].min, p.unknowns[1].max), (0.0, 1.0));
