@@ -229,10 +229,10 @@ enum Command {
     /// Benchmarks: the transit vehicle through the master vs a minimal FMI loop and vs the
     /// monolithic in-process model, the FMI boundary per call, the compaction vehicle, libcosim
     /// and FMPy on the exported SSP, a sweep on 1 vs all cores, memory of long runs, `reproduce`
-    /// end to end. Prints a Markdown table (BENCHMARKS.md records one).
+    /// end to end, `calibrate` on a synthetic machine. Prints a Markdown table (BENCHMARKS.md records one).
     Bench {
         /// Only these sections (comma separated): transit, boundary, compaction, third-party,
-        /// sweep, memory, reproduce
+        /// sweep, memory, reproduce, user-calibration
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
         /// Simulated seconds of the transit vehicle

@@ -17,6 +17,8 @@
 //! - `memory`: peak RSS (VmHWM) of runs whose recording is reduced on the fly or streamed to
 //!   disk, at two durations (a child process per duration, so earlier sections do not count).
 //! - `reproduce`: `harness reproduce` and `harness reproduce --quick` end to end (child processes).
+//! - `user-calibration`: `harness calibrate`'s fit of the synthetic machine of its recovery test
+//!   (6 unknowns, 16 measured values), all cores.
 //! - `profile` (only on request): the three-FMU vehicle's loop alone, for `perf record`.
 
 mod boundary;
@@ -190,7 +192,7 @@ fn secs(x: f64) -> String {
 }
 
 /// Every section `--only` can name.
-pub const SECTIONS: [&str; 9] = ["transit", "boundary", "compaction", "third-party", "sweep", "memory", "reproduce", "seeds", "profile"];
+pub const SECTIONS: [&str; 10] = ["transit", "boundary", "compaction", "third-party", "sweep", "memory", "reproduce", "user-calibration", "seeds", "profile"];
 
 /// Runs the selected sections and prints the table (Markdown); returns it.
 pub fn run(opts: &Options) -> Result<String> {
@@ -280,6 +282,16 @@ pub fn run(opts: &Options) -> Result<String> {
             let _ = std::fs::remove_dir_all(&out);
             t.row(&format!("`harness reproduce{}` end to end", if quick { " --quick" } else { "" }), secs(dt), format!("{status}; all cores (rayon)"));
         }
+    }
+    if on("user-calibration") {
+        let (problem, hidden) = reproduction::user_calibration::synthetic().map_err(Error::Other)?;
+        let ((dt, _), fit) = timed(|| problem.fit().map_err(Error::Other))?;
+        let worst = problem.unknowns.iter().zip(&fit.x).map(|(u, x)| (x / hidden.get(&u.name).unwrap_or(f64::NAN) - 1.0).abs()).fold(0.0, f64::max);
+        t.row(
+            &format!("`harness calibrate`: {} unknowns of a synthetic machine from {} measured values", problem.unknowns.len(), fit.residuals.len()),
+            secs(dt),
+            format!("{} model evaluations; all cores (rayon); unknowns recovered within {:.1e} relative", fit.evaluations, worst),
+        );
     }
     Ok(t.lines.join("\n") + "\n")
 }
