@@ -580,15 +580,22 @@ impl System {
                 }
                 order
             }
-            None => upstream_first(instance_names.len(), &connections),
+            None => {
+                let has_inputs: Vec<bool> = descriptions.iter().map(|d| d.variables.iter().any(|v| v.causality == Causality::Input)).collect();
+                upstream_first(&has_inputs, &connections)
+            }
         };
         Ok(Resolved { instance_names, signal_names, parameters, connections, recorded, order, warnings })
     }
 }
 
 /// Kahn's algorithm on the FMU-to-FMU connections; a cycle is broken at the lowest index left
-/// (a Gauss-Seidel loop has to start somewhere; `experiment.order` chooses explicitly).
-fn upstream_first(n: usize, connections: &[Connection]) -> Vec<usize> {
+/// (a Gauss-Seidel loop has to start somewhere; `experiment.order` chooses explicitly). FMUs
+/// without inputs (time sources such as a terrain or signal FMU) step last: their consumers see
+/// their outputs at the step's start, as they see a built-in source, rather than one step ahead.
+/// So a system and its SSP export (built-in sources as FMUs) couple alike.
+fn upstream_first(has_inputs: &[bool], connections: &[Connection]) -> Vec<usize> {
+    let n = has_inputs.len();
     let mut deps: Vec<Vec<usize>> = vec![Vec::new(); n];
     for c in connections {
         if let Endpoint::Fmu { instance, .. } = c.from
@@ -598,12 +605,16 @@ fn upstream_first(n: usize, connections: &[Connection]) -> Vec<usize> {
             deps[c.to_instance].push(instance);
         }
     }
+    let sources: Vec<usize> = (0..n).filter(|&i| !has_inputs[i]).collect();
     let mut order = Vec::with_capacity(n);
-    while order.len() < n {
-        let ready = (0..n).find(|i| !order.contains(i) && deps[*i].iter().all(|d| order.contains(d)));
-        let next = ready.unwrap_or_else(|| (0..n).find(|i| !order.contains(i)).expect("some instance left"));
+    let placed = |order: &Vec<usize>, d: &usize| order.contains(d) || sources.contains(d);
+    while order.len() + sources.len() < n {
+        let left = |i: &usize| !order.contains(i) && !sources.contains(i);
+        let ready = (0..n).find(|i| left(i) && deps[*i].iter().all(|d| placed(&order, d)));
+        let next = ready.unwrap_or_else(|| (0..n).find(left).expect("some instance left"));
         order.push(next);
     }
+    order.extend(sources);
     order
 }
 
