@@ -338,4 +338,24 @@ mod tests {
         let g = |u: &[f64]| u.iter().map(|x| (x - 0.9).powi(2)).sum::<f64>();
         assert_eq!(differential_evolution(&g, 6, 36, &[vec![0.9; 6]], 36, 7).1, 0.0);
     }
+
+    /// The calibration's objective at the committed point, on its coarse grid and at full
+    /// resolution, is the same through the modal expansion as through the direct solve of every
+    /// frequency (the objective before the modal FRFs): within 1e-9.
+    #[test]
+    fn the_objective_is_the_direct_solve_s() {
+        use crate::linear::{DIRECT_FRF, GRID_DIVISOR};
+        let base = Inputs::identified(crate::thesis::Thesis::embedded().unwrap()).unwrap();
+        let inp = base.calibrated(&Calibration::committed().unwrap().x);
+        let previous = GRID_DIVISOR.load(Ordering::Relaxed);
+        for divisor in [8, 1] {
+            GRID_DIVISOR.store(divisor, Ordering::Relaxed);
+            let modal = objective_of(&target_tables(&inp).unwrap());
+            DIRECT_FRF.store(true, Ordering::Relaxed);
+            let direct = objective_of(&target_tables(&inp).unwrap());
+            DIRECT_FRF.store(false, Ordering::Relaxed);
+            assert!((modal / direct - 1.0).abs() < 1e-9, "grid / {divisor}: {modal} vs {direct}");
+        }
+        GRID_DIVISOR.store(previous, Ordering::Relaxed);
+    }
 }

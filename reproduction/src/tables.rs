@@ -348,10 +348,21 @@ impl<'a> Operating<'a> {
         self.at(p, s, speed_kmh, class, &FLOOR)
     }
     pub fn at(&self, p: &RideParams, s: &SeatLinear, speed_kmh: f64, class: &str, sensors: &[(&str, Weighting)]) -> Result<Vec<(f64, f64)>, String> {
+        Ok(self.cases(p, s, &[(speed_kmh, class)], sensors)?.remove(0))
+    }
+    /// [`Operating::at`] for several (speed km/h, road class) cases of one vehicle.
+    pub fn cases(&self, p: &RideParams, s: &SeatLinear, cases: &[(f64, &str)], sensors: &[(&str, Weighting)]) -> Result<Vec<Vec<(f64, f64)>>, String> {
         let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
-        let v = speed_kmh / 3.6;
-        let tr = Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed: v };
-        tr.iso(sensors, &self.road_psd(class, v)?, OPERATING_BAND.0, OPERATING_BAND.1)
+        let names: Vec<&str> = sensors.iter().map(|s| s.0).collect();
+        let modal = super::linear::SensorModes::of(&veh, &names)?;
+        cases
+            .iter()
+            .map(|(speed_kmh, class)| {
+                let v = speed_kmh / 3.6;
+                let tr = Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed: v };
+                tr.iso_by(&modal, sensors, &self.road_psd(class, v)?, OPERATING_BAND.0, OPERATING_BAND.1)
+            })
+            .collect()
     }
 }
 
@@ -383,17 +394,19 @@ fn operating_cells(inp: &Inputs, classes: RoadClasses, road: f64) -> Result<(Vec
     let mut speeds: Vec<(f64, String)> = t.iter().filter(|(_, v)| v.is_table()).filter_map(|(k, _)| first_number(k).map(|s| (s, k.clone()))).collect();
     speeds.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (mut rows, mut cells) = (Vec::new(), Vec::new());
+    let mut cases = Vec::new();
     for (speed, key) in &speeds {
         let mut classes: Vec<&String> = th.table(&["operating", key])?.keys().collect();
         classes.sort();
-        for class in classes {
-            let thesis = th.a_aw(&["operating", key, class])?;
-            let ours = op.floor(&inp.p6, &inp.s6, *speed, class)?;
-            for (axis, (t, o)) in thesis.0.iter().zip(&ours).enumerate() {
-                cells.push(SpeedCell { speed_kmh: *speed, class: class.clone(), axis, thesis: *t, ours: o.0 });
-            }
-            rows.extend(rows_a_aw(&format!("{speed:.0} km/h class {class}"), &thesis, &ours, &Axis::TABLE5));
+        cases.extend(classes.into_iter().map(|c| (*speed, key, c.as_str())));
+    }
+    let all = op.cases(&inp.p6, &inp.s6, &cases.iter().map(|(v, _, c)| (*v, *c)).collect::<Vec<_>>(), &FLOOR)?;
+    for ((speed, key, class), ours) in cases.into_iter().zip(all) {
+        let thesis = th.a_aw(&["operating", key, class])?;
+        for (axis, (t, o)) in thesis.0.iter().zip(&ours).enumerate() {
+            cells.push(SpeedCell { speed_kmh: speed, class: class.to_string(), axis, thesis: *t, ours: o.0 });
         }
+        rows.extend(rows_a_aw(&format!("{speed:.0} km/h class {class}"), &thesis, &ours, &Axis::TABLE5));
     }
     Ok((rows, cells))
 }
