@@ -99,3 +99,28 @@ pub fn eu_verdict_vdv(vdv: f64) -> Result<Verdict> {
     let v = iso2631().evaluation.eu_2002_44;
     Ok(verdict(vdv, v.action_vdv, v.limit_vdv))
 }
+
+/// Daily VDV of a working day made of several exposures, each a VDV measured over `t_meas` s
+/// and lasting `t_exp` s: (sum_i (VDV_i (t_exp,i / t_meas,i)^(1/4))^4)^(1/4) (ISO 2631-1 Eq C.1
+/// and Annex C.2; one axis, its k applied by the caller).
+pub fn vdv_total(parts: &[(f64, f64, f64)]) -> Result<f64> {
+    if parts.is_empty() {
+        return Err(invalid("parts", "[]", "at least one exposure"));
+    }
+    let mut sum = 0.0;
+    for &(vdv, t_meas, t_exp) in parts {
+        sum += vdv_exposure(vdv, t_meas, t_exp)?.powi(4);
+    }
+    Ok(sum.powf(0.25))
+}
+
+/// Hours of the same mix of exposures until a value is reached: A(8) grows as sqrt(T), so
+/// `hours (value / a8)^2`; VDV grows as T^(1/4), so `hours (value / vdv)^4`. Infinite for no
+/// exposure.
+pub fn hours_to_a8(a8: f64, hours: f64, value: f64) -> f64 {
+    if a8 > 0.0 { hours * (value / a8).powi(2) } else { f64::INFINITY }
+}
+
+pub fn hours_to_vdv(vdv: f64, hours: f64, value: f64) -> f64 {
+    if vdv > 0.0 { hours * (value / vdv).powi(4) } else { f64::INFINITY }
+}

@@ -23,9 +23,9 @@ pub mod report;
 pub mod weighting;
 
 pub use bands::{Band, BandSpectrum, third_octave_bands};
-pub use exposure::{Exposure, Verdict, a8, a8_multi, daily_vdv, eu_verdict_a8, eu_verdict_vdv, vdv_exposure};
+pub use exposure::{Exposure, Verdict, a8, a8_multi, daily_vdv, eu_verdict_a8, eu_verdict_vdv, hours_to_a8, hours_to_vdv, vdv_exposure, vdv_total};
 pub use metrics::{BasicMethodCheck, RunningRms, basic_method_check, crest_factor, mtvv, peak, rms, running_rms, vdv, vibration_total_value};
-pub use psd::{Psd, rms_between, welch_psd};
+pub use psd::{Psd, rms_between, welch_psd, welch_transfer};
 pub use weighting::{DigitalWeighting, FactorSource, Weighting};
 
 /// Why an evaluation could not be done. The message names the argument and the allowed range.

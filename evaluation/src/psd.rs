@@ -112,3 +112,46 @@ pub fn welch_psd(x: &[f64], fs: f64, nperseg: usize, overlap: f64) -> Result<Psd
         .collect();
     Ok(Psd { df: fs / nperseg as f64, s, segments })
 }
+
+/// Transfer-function magnitude |H1(f)| = |S_xy| / S_xx from `x` (input) to `y` (output), Welch
+/// averages with the window and segments of [`welch_psd`]: output content not driven by the
+/// input at that frequency (an end-stop impact's harmonics while a sweep is elsewhere) averages
+/// out of the cross spectrum. Returns (f, |H1|) for k = 1..=nperseg/2 where S_xx > 0.
+pub fn welch_transfer(x: &[f64], y: &[f64], fs: f64, nperseg: usize, overlap: f64) -> Result<Vec<(f64, f64)>> {
+    check_fs(fs)?;
+    if nperseg < 4 {
+        return Err(invalid("nperseg", nperseg, "at least 4 samples per segment"));
+    }
+    if !(overlap.is_finite() && (0.0..1.0).contains(&overlap)) {
+        return Err(invalid("overlap", overlap, "a fraction in [0, 1)"));
+    }
+    check_signal("x", x, nperseg)?;
+    check_signal("y", y, nperseg)?;
+    if x.len() != y.len() {
+        return Err(invalid("y", format!("{} samples", y.len()), format!("as many samples as x ({})", x.len())));
+    }
+    let step = ((1.0 - overlap) * nperseg as f64).round().max(1.0) as usize;
+    let window: Vec<f64> = (0..nperseg).map(|n| (std::f64::consts::PI * n as f64 / nperseg as f64).sin().powi(2)).collect();
+    let fft = FftPlanner::<f64>::new().plan_fft_forward(nperseg);
+    let nbins = nperseg / 2 + 1;
+    let (mut sxx, mut sxy) = (vec![0.0; nbins], vec![Complex::new(0.0, 0.0); nbins]);
+    let (mut bx, mut by) = (vec![Complex::new(0.0, 0.0); nperseg], vec![Complex::new(0.0, 0.0); nperseg]);
+    let mut start = 0;
+    while start + nperseg <= x.len() {
+        for (buf, sig) in [(&mut bx, x), (&mut by, y)] {
+            let seg = &sig[start..start + nperseg];
+            let mean = seg.iter().sum::<f64>() / nperseg as f64;
+            for ((b, v), w) in buf.iter_mut().zip(seg).zip(&window) {
+                *b = Complex::new((v - mean) * w, 0.0);
+            }
+            fft.process(buf);
+        }
+        for k in 0..nbins {
+            sxx[k] += bx[k].norm_sqr();
+            sxy[k] += bx[k].conj() * by[k];
+        }
+        start += step;
+    }
+    let df = fs / nperseg as f64;
+    Ok((1..nbins).filter(|&k| sxx[k] > 0.0).map(|k| (k as f64 * df, sxy[k].norm() / sxx[k])).collect())
+}

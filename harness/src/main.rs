@@ -206,13 +206,32 @@ enum Command {
         #[arg(long, value_name = "FILE", num_args = 1.., conflicts_with = "calibrate")]
         merge: Vec<PathBuf>,
     },
+    /// Seat selection: rank candidate seat FMUs (any exporter) on the machine's own floor motion
+    /// over its operating cases and duty cycle, coupled (the seat in the machine) and prescribed
+    /// (the seat alone on the recorded floor motion, the laboratory way): a_w, SEAT, VDV, MTVV,
+    /// crest factor, end stops, travel, transmissibility, daily A(8) and VDV against Directive
+    /// 2002/44/EC. Writes seats.md, seats.csv, seats-cases.csv, summary.md and PNG plots.
+    Seats {
+        /// The selection file (TOML; harness/README.md, "Seat selection")
+        selection: PathBuf,
+        /// Results folder (default: seats/ in the current directory)
+        #[arg(long, short, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Run only shard k of N of the candidates (e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT)
+        /// and write its results (seats-shard-K-of-N.toml in --out) and plots; no ranking
+        #[arg(long, value_name = "K/N", conflicts_with = "merge")]
+        shard: Option<cosim::shard::Shard>,
+        /// Rank from these shard files (all N) instead of running
+        #[arg(long, value_name = "FILE", num_args = 1..)]
+        merge: Vec<PathBuf>,
+    },
     /// Benchmarks: the transit vehicle through the master vs a minimal FMI loop and vs the
     /// monolithic in-process model, the FMI boundary per call, the compaction vehicle, libcosim
     /// and FMPy on the exported SSP, a sweep on 1 vs all cores, memory of long runs, `reproduce`
     /// end to end. Prints a Markdown table (BENCHMARKS.md records one).
     Bench {
         /// Only these sections (comma separated): transit, boundary, compaction, third-party,
-        /// sweep, memory, reproduce
+        /// sweep, seats, memory, reproduce
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
         /// Simulated seconds of the transit vehicle
@@ -363,6 +382,10 @@ fn run(cli: Cli) -> cosim::Result<ExitCode> {
             return run_system(&sys, out.as_deref(), quiet, timeout);
         }
         Command::FmuProxy => cosim::fmu::proxy::serve()?,
+        Command::Seats { selection, out, shard, merge } => {
+            let opts = harness::seats::Options { out: out.unwrap_or_else(|| PathBuf::from("seats")), shard, merge };
+            print!("{}", harness::seats::run(&selection, &opts)?);
+        }
         Command::Bench { only, transit_stop, memory_hours, python, memory_child, memory_mode, seeds, seed_stop, shard, shard_out, merge } => {
             let mut opts = harness::bench::Options { only, transit_stop, memory_hours, seeds, seed_stop, shard, shard_out, merge, ..Default::default() };
             if let Some(p) = python {

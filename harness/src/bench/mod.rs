@@ -14,6 +14,7 @@
 //! - `third-party`: libcosim (libcosimpy) and FMPy's simulate_ssp on the SSP `harness export-ssp`
 //!   writes for the same vehicle, same step, same recording (harness/benches/thirdparty.py).
 //! - `sweep`: a sweep of independent runs on 1 and on 2 (all) cores.
+//! - `seats`: `harness seats` on 10 candidates x 6 cases x 120 s (the issue 17 goal: 60 s on 2 cores).
 //! - `memory`: peak RSS (VmHWM) of runs whose recording is reduced on the fly or streamed to
 //!   disk, at two durations (a child process per duration, so earlier sections do not count).
 //! - `reproduce`: `harness reproduce` and `harness reproduce --quick` end to end (child processes).
@@ -22,6 +23,7 @@
 mod boundary;
 mod floor;
 mod memory;
+mod seats;
 mod seeds;
 mod sweep;
 mod third_party;
@@ -32,6 +34,7 @@ pub use floor::{Direct, DirectLoop, MONOLITHIC_COLUMNS, Monolithic};
 pub use memory::{Reduce, StreamCsv, peak_rss_kb};
 use boundary::boundary;
 use memory::{memory, memory_child};
+use seats::seats;
 use seeds::seeds;
 use sweep::sweep;
 use third_party::third_party;
@@ -190,7 +193,7 @@ fn secs(x: f64) -> String {
 }
 
 /// Every section `--only` can name.
-pub const SECTIONS: [&str; 9] = ["transit", "boundary", "compaction", "third-party", "sweep", "memory", "reproduce", "seeds", "profile"];
+pub const SECTIONS: [&str; 10] = ["transit", "boundary", "compaction", "third-party", "sweep", "seats", "memory", "reproduce", "seeds", "profile"];
 
 /// Runs the selected sections and prints the table (Markdown); returns it.
 pub fn run(opts: &Options) -> Result<String> {
@@ -259,6 +262,9 @@ pub fn run(opts: &Options) -> Result<String> {
     }
     if on("sweep") {
         sweep(&mut t)?;
+    }
+    if on("seats") {
+        seats(&mut t)?;
     }
     if on("memory") {
         memory(opts, &mut t)?;
