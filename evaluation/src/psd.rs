@@ -66,9 +66,8 @@ pub fn nperseg_for_resolution(fs: f64, df: f64) -> Result<usize> {
     Ok((fs / df).round() as usize)
 }
 
-/// Welch PSD of `x` sampled at `fs`: segments of `nperseg` samples overlapping by the fraction
-/// `overlap` (0.75 for the thesis), periodic Hann window, each segment's mean removed.
-pub fn welch_psd(x: &[f64], fs: f64, nperseg: usize, overlap: f64) -> Result<Psd> {
+/// The segment step and the window of a Welch estimate, after checking its arguments.
+fn welch_segments(fs: f64, nperseg: usize, overlap: f64) -> Result<(usize, Vec<f64>)> {
     check_fs(fs)?;
     if nperseg < 4 {
         return Err(invalid("nperseg", nperseg, "at least 4 samples per segment"));
@@ -76,10 +75,25 @@ pub fn welch_psd(x: &[f64], fs: f64, nperseg: usize, overlap: f64) -> Result<Psd
     if !(overlap.is_finite() && (0.0..1.0).contains(&overlap)) {
         return Err(invalid("overlap", overlap, "a fraction in [0, 1)"));
     }
-    check_signal("x", x, nperseg)?;
     let step = ((1.0 - overlap) * nperseg as f64).round().max(1.0) as usize;
     // Periodic Hann: w_n = sin^2(pi n / N), the DFT-even form used for spectral analysis.
-    let window: Vec<f64> = (0..nperseg).map(|n| (std::f64::consts::PI * n as f64 / nperseg as f64).sin().powi(2)).collect();
+    let window = (0..nperseg).map(|n| (std::f64::consts::PI * n as f64 / nperseg as f64).sin().powi(2)).collect();
+    Ok((step, window))
+}
+
+/// One segment, its mean removed and windowed, into `buf`.
+fn windowed(seg: &[f64], window: &[f64], buf: &mut [Complex<f64>]) {
+    let mean = seg.iter().sum::<f64>() / seg.len() as f64;
+    for ((b, v), w) in buf.iter_mut().zip(seg).zip(window) {
+        *b = Complex::new((v - mean) * w, 0.0);
+    }
+}
+
+/// Welch PSD of `x` sampled at `fs`: segments of `nperseg` samples overlapping by the fraction
+/// `overlap` (0.75 for the thesis), periodic Hann window, each segment's mean removed.
+pub fn welch_psd(x: &[f64], fs: f64, nperseg: usize, overlap: f64) -> Result<Psd> {
+    let (step, window) = welch_segments(fs, nperseg, overlap)?;
+    check_signal("x", x, nperseg)?;
     let w2: f64 = window.iter().map(|w| w * w).sum();
     let fft = FftPlanner::<f64>::new().plan_fft_forward(nperseg);
     let nbins = nperseg / 2 + 1;
@@ -88,11 +102,7 @@ pub fn welch_psd(x: &[f64], fs: f64, nperseg: usize, overlap: f64) -> Result<Psd
     let mut segments = 0;
     let mut start = 0;
     while start + nperseg <= x.len() {
-        let seg = &x[start..start + nperseg];
-        let mean = seg.iter().sum::<f64>() / nperseg as f64;
-        for ((b, v), w) in buf.iter_mut().zip(seg).zip(&window) {
-            *b = Complex::new((v - mean) * w, 0.0);
-        }
+        windowed(&x[start..start + nperseg], &window, &mut buf);
         fft.process(&mut buf);
         for (a, b) in acc.iter_mut().zip(&buf) {
             *a += b.norm_sqr();
@@ -118,20 +128,12 @@ pub fn welch_psd(x: &[f64], fs: f64, nperseg: usize, overlap: f64) -> Result<Psd
 /// input at that frequency (an end-stop impact's harmonics while a sweep is elsewhere) averages
 /// out of the cross spectrum. Returns (f, |H1|) for k = 1..=nperseg/2 where S_xx > 0.
 pub fn welch_transfer(x: &[f64], y: &[f64], fs: f64, nperseg: usize, overlap: f64) -> Result<Vec<(f64, f64)>> {
-    check_fs(fs)?;
-    if nperseg < 4 {
-        return Err(invalid("nperseg", nperseg, "at least 4 samples per segment"));
-    }
-    if !(overlap.is_finite() && (0.0..1.0).contains(&overlap)) {
-        return Err(invalid("overlap", overlap, "a fraction in [0, 1)"));
-    }
+    let (step, window) = welch_segments(fs, nperseg, overlap)?;
     check_signal("x", x, nperseg)?;
     check_signal("y", y, nperseg)?;
     if x.len() != y.len() {
         return Err(invalid("y", format!("{} samples", y.len()), format!("as many samples as x ({})", x.len())));
     }
-    let step = ((1.0 - overlap) * nperseg as f64).round().max(1.0) as usize;
-    let window: Vec<f64> = (0..nperseg).map(|n| (std::f64::consts::PI * n as f64 / nperseg as f64).sin().powi(2)).collect();
     let fft = FftPlanner::<f64>::new().plan_fft_forward(nperseg);
     let nbins = nperseg / 2 + 1;
     let (mut sxx, mut sxy) = (vec![0.0; nbins], vec![Complex::new(0.0, 0.0); nbins]);
@@ -139,11 +141,7 @@ pub fn welch_transfer(x: &[f64], y: &[f64], fs: f64, nperseg: usize, overlap: f6
     let mut start = 0;
     while start + nperseg <= x.len() {
         for (buf, sig) in [(&mut bx, x), (&mut by, y)] {
-            let seg = &sig[start..start + nperseg];
-            let mean = seg.iter().sum::<f64>() / nperseg as f64;
-            for ((b, v), w) in buf.iter_mut().zip(seg).zip(&window) {
-                *b = Complex::new((v - mean) * w, 0.0);
-            }
+            windowed(&sig[start..start + nperseg], &window, buf);
             fft.process(buf);
         }
         for k in 0..nbins {

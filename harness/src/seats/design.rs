@@ -9,7 +9,7 @@ use super::selection::{Candidate, Design, Selection};
 use super::{FloorOf, measure_run, runs};
 use cosim::error::{Error, Result};
 use rayon::prelude::*;
-use reproduction::figures::{Panel, Series};
+use reproduction::figures::{Line, Marker, Panel, Series};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -105,7 +105,7 @@ pub fn write(sel: &Selection, d: &Design, points: &[Point], out: &Path) -> Resul
         .iter()
         .map(|&t| {
             let mut series = Vec::new();
-            for &z in &d.damping_ratios {
+            for (color, &z) in d.damping_ratios.iter().enumerate() {
                 let pts = |impacts: bool| -> Vec<(f64, f64)> {
                     points
                         .iter()
@@ -113,13 +113,13 @@ pub fn write(sel: &Selection, d: &Design, points: &[Point], out: &Path) -> Resul
                         .filter_map(|p| p.result.as_ref().ok().filter(|r| (r.1 > 0) == impacts).map(|r| (p.f_ns, r.0)))
                         .collect()
                 };
-                series.push(Series { name: format!("zeta_s {z}"), points: pts(false), markers: false });
+                series.push(Series::line(format!("zeta_s {z}"), pts(false), color));
                 let hit = pts(true);
                 if !hit.is_empty() {
-                    series.push(Series { name: format!("zeta_s {z}: end-stop impacts"), points: hit, markers: true });
+                    series.push(Series::line(format!("zeta_s {z}: end-stop impacts"), hit, color).drawn(Line::None, Some(Marker::Cross)));
                 }
             }
-            Panel { title: format!("{}: half travel {t} m", d.candidate), x: "f_ns, Hz".into(), y: "daily A(8), m/s2".into(), log_x: false, log_y: false, series }
+            Panel::new(format!("{}: half travel {t} m", d.candidate), "f_ns, Hz", "daily A(8), m/s2", series)
         })
         .collect();
     reproduction::figures::write(&out.join("design.png"), &panels).map_err(Error::Other)?;

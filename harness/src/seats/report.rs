@@ -7,7 +7,7 @@ use super::runs::FloorMotion;
 use super::selection::Selection;
 use super::{Outcome, SeatResult};
 use cosim::error::{Error, Result};
-use reproduction::figures::{Panel, Series};
+use reproduction::figures::{Line, Panel, Series};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -155,14 +155,13 @@ pub fn plots(sel: &Selection, results: &[SeatResult], out: &Path) -> Result<Vec<
     let mut files = Vec::new();
     for r in results {
         if let Some(t) = r.sweep.ok() {
-            let p = Panel {
-                title: format!("{}: transmissibility (sine sweep {} m/s2)", r.name, sel.lab.sweep_amplitude),
-                x: "frequency, Hz".into(),
-                y: "|a seat / a floor|".into(),
-                log_x: true,
-                log_y: false,
-                series: vec![Series { name: r.name.clone(), points: t.curve.clone(), markers: false }],
-            };
+            let mut p = Panel::new(
+                format!("{}: transmissibility (sine sweep {} m/s2)", r.name, sel.lab.sweep_amplitude),
+                "frequency, Hz",
+                "|a seat / a floor|",
+                vec![Series::line(r.name.clone(), t.curve.clone(), 0)],
+            );
+            p.log_x = true;
             files.push(reproduction::figures::write(&out.join(format!("{}-transmissibility.png", slug(&r.name))), &[p]).map_err(Error::Other)?);
         }
         let panels: Vec<Panel> = r
@@ -171,14 +170,15 @@ pub fn plots(sel: &Selection, results: &[SeatResult], out: &Path) -> Result<Vec<
             .filter_map(|c| {
                 let (seat, floor) = c.coupled.ok()?.psd.as_ref()?;
                 let pts = |p: &evaluation::Psd| (0..p.s.len()).map(|k| (p.frequency(k), p.s[k])).filter(|(f, _)| (0.5..=80.0).contains(f)).collect::<Vec<_>>();
-                Some(Panel {
-                    title: format!("{}: {} (coupled)", r.name, c.case),
-                    x: "frequency, Hz".into(),
-                    y: "PSD, (m/s2)2/Hz".into(),
-                    log_x: true,
-                    log_y: true,
-                    series: vec![Series { name: "seat pan".into(), points: pts(seat), markers: false }, Series { name: "floor".into(), points: pts(floor), markers: false }],
-                })
+                let mut p = Panel::new(
+                    format!("{}: {} (coupled)", r.name, c.case),
+                    "frequency, Hz",
+                    "PSD, (m/s2)2/Hz",
+                    vec![Series::line("seat pan", pts(seat), 0), Series::line("floor", pts(floor), 1).drawn(Line::Dashed, None)],
+                )
+                .log_y();
+                p.log_x = true;
+                Some(p)
             })
             .collect();
         if !panels.is_empty() {

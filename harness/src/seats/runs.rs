@@ -54,7 +54,7 @@ pub fn reference(sel: &Selection, case: &Case) -> Result<System> {
 fn instance(sel: &Selection, c: &Candidate) -> InstanceSpec {
     let mut parameters = c.parameters.clone();
     parameters.insert(c.mass_parameter.clone(), toml::Value::Float(c.operator_mass));
-    InstanceSpec { fmu: sel.path(&c.fmu), parameters, verbose: false, out_of_process: false }
+    InstanceSpec { fmu: sel.path(&c.fmu), parameters, verbose: false, out_of_process: false, parameter_file: None }
 }
 
 fn recorded(sel: &Selection, c: &Candidate, floor_a: Option<&str>) -> Vec<String> {
@@ -140,7 +140,7 @@ pub fn alone(sel: &Selection, c: &Candidate, floor: &FloorMotion, name: &str) ->
     let stop = start + h * (floor.time.len() - 1) as f64;
     let experiment = Experiment { start, stop, step: h, algorithm: cosim::system::Algorithm::GaussSeidel, order: None, extrapolate_inputs: true, tolerance: None };
     let output = OutputSpec { record: Some(recorded(sel, c, None)), statistics_from: Some(floor.from), ..Default::default() };
-    let sys = System { name: Some(name.to_string()), description: None, experiment, instances, signals, connections, output, file: sel.file.clone() };
+    let sys = System { name: Some(name.to_string()), description: None, experiment, instances, signals, connections, output, file: sel.file.clone(), overrides: Vec::new(), variant: None, log: Default::default() };
     sys.revalidate()?;
     Ok(sys)
 }
