@@ -296,15 +296,17 @@ impl System {
         self.file.file_stem().map_or("system".to_string(), |s| s.to_string_lossy().into_owned())
     }
 
-    /// A variant name that tells the overrides apart: the stem, then `+key=value` per override,
-    /// with characters other than letters, digits and `._=-` replaced by `_` (e.g.
-    /// `transit+ride.dof=12`). None without overrides.
+    /// A variant name that tells parameter and signal overrides (`--set`) apart: the stem, then
+    /// `+key=value` per override, with characters other than letters, digits and `._=-` replaced
+    /// by `_` (e.g. `transit+ride.dof=12`). None without them; experiment overrides (a shorter
+    /// stop, another step) keep the system's name.
     pub fn variant_from_overrides(&self) -> Option<String> {
-        if self.overrides.is_empty() {
+        let sets: Vec<&String> = self.overrides.iter().filter(|o| !o.starts_with("experiment.")).collect();
+        if sets.is_empty() {
             return None;
         }
         let clean = |s: &str| s.chars().map(|c| if c.is_ascii_alphanumeric() || "._=-".contains(c) { c } else { '_' }).collect::<String>();
-        Some(self.overrides.iter().fold(self.stem(), |name, o| format!("{name}+{}", clean(o))))
+        Some(sets.iter().fold(self.stem(), |name, o| format!("{name}+{}", clean(o))))
     }
 
     pub fn output_path(&self, p: &Path) -> PathBuf {

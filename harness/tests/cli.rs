@@ -66,13 +66,13 @@ fn inspect_check_and_run_a_system() {
     let sha = Command::new("sha256sum").arg(&osc).output().expect("sha256sum (coreutils)");
     assert_eq!(fmu["sha256"].as_str(), String::from_utf8_lossy(&sha.stdout).split_whitespace().next(), "the checksum is the file's SHA-256");
 
-    // Two variants side by side; --name picks the name; experiment overrides count as overrides.
+    // Two variants side by side; --name picks the name; a shorter stop is no variant of its own.
     let (ok, _, err) = harness(&["run", sys.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--set", "osc.k=100", "--stop", "0.5", "-q"]);
     assert!(ok, "{err}");
     let (ok, _, err) = harness(&["run", sys.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--set", "osc.k=900", "--name", "stiff", "-q"]);
     assert!(ok, "{err}");
     let rows = |name: &str| std::fs::read_to_string(out_dir.join(name)).unwrap().lines().count();
-    assert_eq!((rows("cli-system+osc.k=400.csv"), rows("cli-system+osc.k=100+experiment.stop=0.5.csv"), rows("stiff.csv")), (102, 52, 102));
+    assert_eq!((rows("cli-system+osc.k=400.csv"), rows("cli-system+osc.k=100.csv"), rows("stiff.csv")), (102, 52, 102));
     assert!(out_dir.join("stiff-summary.toml").is_file());
     let (ok, _, err) = harness(&["run", sys.to_str().unwrap(), "--name", "../up"]);
     assert!(!ok && err.contains("--name '../up'"), "{err}");
