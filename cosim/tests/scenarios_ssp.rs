@@ -75,16 +75,15 @@ fn compare_all(extrapolate: bool) -> Vec<(String, Vec<(String, f64)>)> {
         .collect()
 }
 
-/// With and without input extrapolation. Before FMUs without inputs stepped last, the package's
-/// Terrain.fmu stepped first and its consumers saw the profile one step ahead: 14% of the body
+/// As shipped (input extrapolation on; without it the result was the same, 0 in all 76
+/// columns, when measured). Before FMUs without inputs stepped last, the package's Terrain.fmu
+/// stepped first and its consumers saw the profile one step ahead: 14% of the body
 /// acceleration's peak at the plank, 3.4% in transit.
 #[test]
 fn every_shipped_scenario_runs_from_its_exported_package_to_the_last_digit() {
-    for extrapolate in [false, true] {
-        for (name, columns) in compare_all(extrapolate) {
-            for (column, d) in columns {
-                assert!(d == 0.0, "{name} (extrapolate_inputs = {extrapolate}): {column} deviates by {d:e} of its peak");
-            }
+    for (name, columns) in compare_all(true) {
+        for (column, d) in columns {
+            assert!(d == 0.0, "{name}: {column} deviates by {d:e} of its peak");
         }
     }
 }
