@@ -75,8 +75,8 @@ fn compare_all(extrapolate: bool) -> Vec<(String, Vec<(String, f64)>)> {
         .collect()
 }
 
-/// As shipped (input extrapolation on; without it the result was the same, 0 in all 76
-/// columns, when measured). Before FMUs without inputs stepped last, the package's Terrain.fmu
+/// As shipped (input extrapolation on; without it the deviation was 0 too, in all 38 columns of
+/// the 5 scenarios shipped when it was measured). Before FMUs without inputs stepped last, the package's Terrain.fmu
 /// stepped first and its consumers saw the profile one step ahead: 14% of the body
 /// acceleration's peak at the plank, 3.4% in transit.
 #[test]
