@@ -298,7 +298,7 @@ pub struct Summary {
     pub variables: std::collections::BTreeMap<String, Stats>,
     /// ISO 2631-1 figures per evaluated variable (output.evaluate).
     pub evaluation: std::collections::BTreeMap<String, crate::evaluate::Figures>,
-    /// Per instance, the FMU it ran.
+    /// Per instance, the FMU it ran (in a written summary; empty for a run that writes nothing).
     pub fmus: std::collections::BTreeMap<String, FmuUsed>,
     /// Figures per segment (output.segments).
     #[serde(skip_serializing_if = "Vec::is_empty")]

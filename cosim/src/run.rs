@@ -165,7 +165,9 @@ pub fn execute(system: &System, config: &Config) -> Result<Outcome> {
         warnings: master.warnings.clone(),
         variables: Default::default(),
         evaluation: Default::default(),
-        fmus: fmus_used(system, &master)?,
+        // Hashing every FMU is for the summary file only: runs that write nothing (studies,
+        // sweeps, seat selections) skip it.
+        fmus: if config.write { fmus_used(system, &master)? } else { Default::default() },
         segments: Vec::new(),
     };
     if let Some(flag) = config.interrupt {
