@@ -18,7 +18,7 @@ fn main() {
             n += 1;
         }
         let st = e.strip.as_ref().unwrap();
-        let r = fmu_compaction::classify(&e.cycles, p.f_cent(33.0), 1.0 / 33.0);
+        let r = e.regime;
         println!("t {:2} s: mean y_d {:8.3} mm, P {:.3} mm, rut {:.3} mm, a {:.0} mm, eps {:.3}, x {:.2} m, regime {r:?}, peak {:.0} kN", sec + 1, 1e3 * sum / n as f64, 1e3 * e.x[P], 1e3 * st.rut_behind(e.half_patch, speed), 1e3 * e.half_patch, e.params.soil.eps(), st.x, e.cycles.last().unwrap().peak_force / 1e3);
     }
 }

@@ -151,6 +151,12 @@ pub struct Engine {
     /// (the compaction-meter values, crate::ccc), and the values of the last completed cycle.
     pub acc_samples: Vec<f64>,
     pub ccc: crate::ccc::Ccc,
+    /// Soil force at the same phases over the last [`crate::regime::WINDOW`] cycles (rolling drum only),
+    /// and the regime after the last completed cycle.
+    force_samples: Vec<f64>,
+    pub regime: crate::regime::Regime,
+    /// Grid points sampled in the current cycle.
+    sampled: usize,
     /// Rolling: passes begun (a pass ends when the travel direction reverses).
     pub pass: u32,
     /// Sign of the last nonzero travel speed (0 before the first).
@@ -237,6 +243,9 @@ impl Engine {
             direction: 0.0,
             acc_samples: Vec::new(),
             ccc: crate::ccc::Ccc::default(),
+            force_samples: Vec::new(),
+            regime: crate::regime::Regime::Unknown,
+            sampled: 0,
             half_patch: 0.0,
             entering: 0.0,
             next_soil: None,
@@ -532,10 +541,15 @@ impl Engine {
             self.x[ONE] = 1.0;
             self.x[MF] = if self.mode == Mode::Coupled { self.mount_force } else { 0.0 };
             // Sub-steps end on a fixed grid of vibrator phases, where the drum acceleration is sampled for
-            // the compaction-meter values: independent of the communication step.
-            let grid = 2.0 * PI / crate::ccc::SAMPLES as f64;
-            let next_phi = (((self.phi / grid) * (1.0 + 1e-12)).floor() + 1.0) * grid;
-            let to_boundary = (next_phi.min(2.0 * PI) - self.phi) / w;
+            // the compaction-meter values: independent of the communication step. The grid points are
+            // counted, so a step or an event that ends a rounding error short of one cannot skip it.
+            let next_phi = (self.sampled + 1) as f64 * 2.0 * PI / crate::ccc::SAMPLES as f64;
+            let to_boundary = (next_phi - self.phi) / w;
+            if to_boundary <= 1e-12 * period {
+                self.phi = next_phi;
+                self.sample();
+                continue;
+            }
             let mut dt = h_s.min(t_end - self.t);
             let mut at_boundary = false;
             if to_boundary <= dt * (1.0 + 1e-12) {
@@ -634,16 +648,26 @@ impl Engine {
                 let x = self.x;
                 self.record_point(&x);
             } else if at_boundary {
-                self.phi = next_phi.min(2.0 * PI);
-                let a = self.accel_with(&self.matrix(self.phase));
-                self.acc_samples.push(a);
-            }
-            if self.phi >= 2.0 * PI * (1.0 - 1e-13) {
-                self.phi = (self.phi - 2.0 * PI).max(0.0);
-                self.close_cycle();
+                self.phi = next_phi;
+                self.sample();
             }
         }
         Ok(())
+    }
+
+    /// Samples the grid point the phase is at; the last one (2 pi) ends the cycle.
+    fn sample(&mut self) {
+        let a = self.accel_with(&self.matrix(self.phase));
+        self.acc_samples.push(a);
+        if self.strip.is_some() {
+            self.force_samples.push(self.x[F]);
+        }
+        self.sampled += 1;
+        if self.sampled == crate::ccc::SAMPLES {
+            self.sampled = 0;
+            self.phi = 0.0;
+            self.close_cycle();
+        }
     }
 
     /// Applies a phase switch, projecting the state onto the new phase's constraint.
@@ -681,8 +705,7 @@ impl Engine {
                     && let Some(st) = self.strip.as_mut()
                 {
                     // End of the plastic flow: the cells under the patch keep the drum's plastic surface.
-                    let regime = crate::regime::classify(&self.cycles, self.params.f_cent(self.f_v), 1.0 / self.f_v) as u8;
-                    st.press(self.half_patch, self.x[P], regime);
+                    st.press(self.half_patch, self.x[P], self.regime as u8);
                 }
             }
             Phase::Hop => {
@@ -739,6 +762,13 @@ impl Engine {
         }
         self.cycles.push(c);
         self.n_cycles += 1;
+        // The rolling drum's patch soil changes from cycle to cycle: its regime also weighs the f_v/2 line.
+        let keep = crate::regime::WINDOW * spc;
+        if self.force_samples.len() > keep {
+            self.force_samples.drain(..self.force_samples.len() - keep);
+        }
+        let sub = self.strip.is_some().then(|| crate::regime::subharmonic(&self.force_samples, spc));
+        self.regime = crate::regime::classify(&self.cycles, self.params.f_cent(self.f_v), 1.0 / self.f_v, sub);
         self.p_cycle_start = self.x[P];
         self.current = Cycle::new();
         if let Some(st) = self.strip.as_mut() {

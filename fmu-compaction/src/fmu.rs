@@ -2,7 +2,7 @@
 
 use crate::engine::{Engine, F, Mode, P, Phase, S, VD, YD};
 use crate::params::{Data, Params, PhaseRule, Soil, UnloadingLaw};
-use crate::regime::{Regime, classify};
+use crate::regime::Regime;
 use crate::strip::Rolling;
 use fmi2_slave::{Model, StepError, Variable};
 use serde::{Deserialize, Serialize};
@@ -152,8 +152,7 @@ impl CompactionFmu {
     }
 
     pub fn regime(&self) -> Regime {
-        let e = &self.engine;
-        classify(&e.cycles, e.params.f_cent(e.f_v), 1.0 / e.f_v)
+        self.engine.regime
     }
 
     fn plastic_per_cycle(&self) -> f64 {
@@ -235,7 +234,7 @@ impl Model for CompactionFmu {
             V::integer_output("pass", "Rolling: passes begun (1 on the first travel, +1 at every reversal of travel.speed)", |m| m.engine.pass as i32),
             V::integer_output("phase", "Drum-soil phase: 1 loading (plastic flow), 2 unloading (elastic recovery), 3 drum hop (no contact)", |m| m.engine.phase as i32),
             V::boolean_output("contact", "Drum in contact with the soil (phase 1 or 2)", |m| m.engine.phase != Phase::Hop),
-            V::integer_output("regime", "From the last 8 vibrator cycles: 0 not yet known, 1 continuous contact, 2 partial uplift, 3 double jump (period 2 cycles), 4 chaotic", |m| m.regime() as i32),
+            V::integer_output("regime", "From the last 8 vibrator cycles: 0 not yet known, 1 continuous contact, 2 partial uplift, 3 double jump (period 2 cycles; rolling drum: with an f_v/2 line of the soil force >= 0.1 of its f_v line), 4 chaotic", |m| m.regime() as i32),
         ]
     }
 

@@ -2,7 +2,7 @@
 
 use crate::engine::{Engine, Mode};
 use crate::params::Params;
-use crate::regime::{Regime, WINDOW, classify};
+use crate::regime::{Regime, WINDOW, subharmonic};
 use serde::{Deserialize, Serialize};
 
 /// How long to run and what to keep.
@@ -81,20 +81,8 @@ pub fn simulate_rolling(params: &Params, geo: crate::strip::Rolling, speed: f64,
     let kappa0 = geo.path.kappa_of_eps(params.soil.eps(), params.soil.c_se).map_err(|e| e.to_string())?;
     let mut p = *params;
     p.soil = geo.path.soil(kappa0, p.soil.c_se);
-    let mut s = summarise(Engine::new(p, Mode::StandAlone, f_v, 0.0)?.rolling(geo, kappa0, speed)?, f_v, opts)?;
-    // The rolling drum's patch soil changes by a few percent from cycle to cycle, which the
-    // classifier's 1% cycle equality reads as period 2 or chaos near the uplift onset (measured:
-    // "double jump" at eps 0.62-0.70 with |F(f_v/2)| / |F(f_v)| <= 0.05; a real double jump has
-    // 0.8-1.5). Without an f_v/2 line it is partial uplift (or continuous contact).
-    if matches!(s.regime, Regime::DoubleJump | Regime::Chaotic) && s.subharmonic_force < SUBHARMONIC_MIN {
-        s.regime = if s.liftoffs_per_cycle > 0.0 { Regime::PartialUplift } else { Regime::ContinuousContact };
-    }
-    Ok(s)
+    summarise(Engine::new(p, Mode::StandAlone, f_v, 0.0)?.rolling(geo, kappa0, speed)?, f_v, opts)
 }
-
-/// The f_v/2 line of the soil force, relative to the f_v line, below which a rolling drum's
-/// unequal cycles are not taken as a double jump (`simulate_rolling`).
-pub const SUBHARMONIC_MIN: f64 = 0.1;
 
 fn summarise(mut e: Engine, f_v: f64, opts: SimOptions) -> Result<Summary, String> {
     if opts.window < WINDOW || !opts.window.is_multiple_of(2) {
@@ -129,11 +117,10 @@ fn summarise(mut e: Engine, f_v: f64, opts: SimOptions) -> Result<Summary, Strin
     }
     let f_cent = params.f_cent(f_v);
     let w = &e.cycles[e.cycles.len() - opts.window..];
-    let regime = classify(&e.cycles, f_cent, period);
     let n = w.len() as f64;
     let fold = |f: fn(&crate::engine::Cycle) -> f64, init: f64, op: fn(f64, f64) -> f64| w.iter().map(f).fold(init, op);
     Ok(Summary {
-        regime,
+        regime: e.regime,
         f_cent,
         delta_stat: params.delta_stat(),
         peak_force: fold(|c| c.peak_force, f64::NEG_INFINITY, f64::max),
@@ -150,31 +137,6 @@ fn summarise(mut e: Engine, f_v: f64, opts: SimOptions) -> Result<Summary, Strin
         subharmonic_depth: subharmonic(&depth, spc),
         trace: opts.record.then_some(trace),
     })
-}
-
-/// |X(f_v/2)| / |X(f_v)| of a signal sampled `spc` times per cycle over an even number of cycles
-/// (both are exact DFT bins, so there is no leakage).
-pub fn subharmonic(x: &[f64], spc: usize) -> f64 {
-    let n = x.len();
-    // Remove the linear trend (plastic sinkage), which would otherwise leak into every bin.
-    let nf = n as f64;
-    let tm = (nf - 1.0) / 2.0;
-    let xm = x.iter().sum::<f64>() / nf;
-    let sxy: f64 = x.iter().enumerate().map(|(i, v)| (i as f64 - tm) * (v - xm)).sum();
-    let sxx: f64 = (0..n).map(|i| (i as f64 - tm).powi(2)).sum();
-    let slope = sxy / sxx;
-    let x: Vec<f64> = x.iter().enumerate().map(|(i, v)| v - xm - slope * (i as f64 - tm)).collect();
-    let cycles = n / spc;
-    let bin = |k: usize| -> f64 {
-        let (mut re, mut im) = (0.0, 0.0);
-        for (i, v) in x.iter().enumerate() {
-            let a = 2.0 * std::f64::consts::PI * (k * i) as f64 / n as f64;
-            re += v * a.cos();
-            im -= v * a.sin();
-        }
-        (re * re + im * im).sqrt()
-    };
-    bin(cycles / 2) / bin(cycles)
 }
 
 /// What one pass of the rolling drum left on the middle of the strip.

@@ -24,6 +24,13 @@ fn passes_compact_the_strip_until_the_drum_double_jumps() {
     // law): passes mostly in double jump have eps > 0.84, passes below 0.83 have none.
     let last = r.last().unwrap();
     assert_eq!(last.regime(), Regime::DoubleJump, "{last:?}");
+    // Every cell of the middle: the drum on soil that compacts under it does not read as double jump or
+    // chaos before pass 10 (pass 3 read 36% double jump and 15% chaotic when cycles only had to repeat
+    // every other cycle to 1%), and pass 10 double-jumps all along (measured 100%).
+    for s in &r[..r.len() - 1] {
+        assert_eq!((s.regime_share[3], s.regime_share[4]), (0.0, 0.0), "pass {}", s.pass);
+    }
+    assert!(last.regime_share[3] > 0.99, "{last:?}");
     for s in &r {
         if s.regime() == Regime::DoubleJump {
             assert!(s.eps > 0.84, "pass {}: double jump at eps {}", s.pass, s.eps);
@@ -32,9 +39,9 @@ fn passes_compact_the_strip_until_the_drum_double_jumps() {
             assert!(s.regime() as i32 <= Regime::PartialUplift as i32, "pass {}", s.pass);
         }
     }
-    // The compaction-meter values along the path: RMV flags the double jump only (0.10 there, < 0.03
+    // The compaction-meter values along the path: RMV flags the double jump only (0.09 there, <= 0.01
     // before), k_b rises with every pass until then (17.5 -> 31.1 MN/m), CMV rises over the partial-
-    // uplift passes (5.0 -> 11.5) and is higher in the double jump (12.7) than in continuous contact (5.1).
+    // uplift passes (3.5 -> 11.5) and is higher in the double jump (12.6) than in continuous contact (3.7).
     for s in &r {
         if s.regime() == Regime::DoubleJump {
             assert!(s.rmv > 0.05, "pass {}: RMV {}", s.pass, s.rmv);

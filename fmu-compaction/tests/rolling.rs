@@ -94,18 +94,29 @@ fn rut_depth_does_not_depend_on_the_run_length_after_the_transient() {
 #[test]
 fn results_do_not_depend_on_the_communication_step() {
     // Strip updates happen at located events (end of plastic flow, end of vibrator cycle), not at
-    // communication points: 1 ms, 0.1 ms and 7 ms steps give the same cycles and the same strip to 1e-6.
+    // communication points: 1 ms, 0.1 ms, 7 ms and 1/8 period (the pass study's step) give the same
+    // cycles, the same strip, compaction-meter values and regime to 1e-6. The 1/8 period step ends
+    // on the acceleration sampling grid, where a step ending a rounding error short of a grid point
+    // once skipped it (CMV up to 146 instead of 3.5 in the pass study's third pass, measured).
     let run = |h: f64| {
         let mut m = rolling(0.34);
-        let n = (2.1 / h).round() as usize;
+        let n = (2.1 / h).floor() as usize;
         for i in 0..n {
             m.do_step(i as f64 * h, h).unwrap();
         }
+        // The last step ends at 2.1 s too (the 1/8 period step does not divide it).
+        let rest = 2.1 - n as f64 * h;
+        if rest > 1e-9 {
+            m.do_step(n as f64 * h, rest).unwrap();
+        }
         m
     };
-    let (a, b, c) = (run(1e-3), run(1e-4), run(7e-3));
-    for o in [&b, &c] {
+    let (a, b, c, d) = (run(1e-3), run(1e-4), run(7e-3), run(1.0 / (8.0 * 33.0)));
+    for o in [&b, &c, &d] {
         let (ea, eo) = (a.engine(), o.engine());
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-6 * x.abs();
+        assert!(close(ea.ccc.cmv, eo.ccc.cmv) && close(ea.ccc.rmv, eo.ccc.rmv) && close(ea.ccc.k_b, eo.ccc.k_b), "{:?} vs {:?}", ea.ccc, eo.ccc);
+        assert_eq!(ea.regime, eo.regime);
         for (x, y) in ea.cycles.iter().rev().take(8).zip(eo.cycles.iter().rev().take(8)) {
             assert!((x.peak_force - y.peak_force).abs() < 1e-6 * x.peak_force, "{} vs {}", x.peak_force, y.peak_force);
             assert!((x.t_end - y.t_end).abs() < 1e-9);

@@ -53,9 +53,9 @@ fn rolling_variant_needs_the_subharmonic_for_a_double_jump() {
     eprintln!("rolling: 0.34 {:?} {:.2}, 0.64 {:?} {:.2}, 0.87 {:?} {:.2}", loose.regime, loose.subharmonic_force, mid.regime, mid.subharmonic_force, dense.regime, dense.subharmonic_force);
     assert_eq!(loose.regime, Regime::ContinuousContact);
     assert_eq!(mid.regime, Regime::PartialUplift);
-    assert!(mid.subharmonic_force < fmu_compaction::sim::SUBHARMONIC_MIN && mid.liftoffs_per_cycle > 0.5);
+    assert!(mid.subharmonic_force < fmu_compaction::regime::SUBHARMONIC_MIN && mid.liftoffs_per_cycle > 0.5);
     assert_eq!(dense.regime, Regime::DoubleJump);
-    assert!(dense.subharmonic_force >= fmu_compaction::sim::SUBHARMONIC_MIN);
+    assert!(dense.subharmonic_force >= fmu_compaction::regime::SUBHARMONIC_MIN);
     // Untouched soil off the compaction path is refused, naming the range.
     let e = run(&v, 0.3, opts).unwrap_err();
     assert!(e.contains("eps") && e.contains("0.34"), "{e}");
