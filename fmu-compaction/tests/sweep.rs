@@ -42,8 +42,8 @@ fn double_jump_onset_near_0835_irrespective_of_drum_load() {
 
 /// The rolling variant (one pass over untouched soil, `Variant::rolling`) on the compaction path:
 /// continuous contact on the loose soil, a double jump with its f_v/2 line on the dense one, and
-/// near the uplift onset the classifier's period-2 reading of the drum's slightly unequal cycles
-/// (measured: "double jump" at eps 0.64 with |F(f_v/2)| / |F(f_v)| = 0.01) is partial uplift.
+/// near the uplift onset the drum's slightly unequal cycles, which cycle equality alone read as
+/// "double jump" (measured at eps 0.64, |F(f_v/2)| / |F(f_v)| = 0.01), are partial uplift.
 #[test]
 fn rolling_variant_needs_the_subharmonic_for_a_double_jump() {
     let v = Variant { rolling: true, ..Variant::default() };
