@@ -274,8 +274,9 @@ impl Table {
 
     /// (value, slope) of every column at `t` ([`fmu_signal::interpolate`], the signal FMU's code).
     pub fn evaluate(&self, t: f64, values: &mut [f64], mut slopes: Option<&mut [f64]>) {
+        let at = fmu_signal::locate(&self.time, t);
         for (c, column) in self.values.iter().enumerate() {
-            let (v, s) = fmu_signal::interpolate(&self.time, column, t);
+            let (v, s) = at.apply(&self.time, column, t);
             values[c] = v;
             if let Some(d) = slopes.as_deref_mut() {
                 d[c] = s;

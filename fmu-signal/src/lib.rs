@@ -29,26 +29,55 @@ pub fn ramp(t: f64, slope: f64, offset: f64) -> [f64; 3] {
 /// (value, slope) of the samples `(time, values)` at `t` (see the module text). `time` must not
 /// decrease and not be empty.
 pub fn interpolate(time: &[f64], values: &[f64], t: f64) -> (f64, f64) {
+    locate(time, t).apply(time, values, t)
+}
+
+/// Where `t` falls in `time`: it depends on the time axis only, so the columns of one table
+/// share it (one search for all of them).
+#[derive(Debug, Clone, Copy)]
+pub enum Located {
+    /// This sample holds (before the first, after the last, at a repeated time).
+    Hold(usize),
+    /// This sample and the slope of its segment (a repeated time: the later sample, from then on).
+    Step(usize),
+    /// Between samples i - 1 and i.
+    Between(usize),
+}
+
+pub fn locate(time: &[f64], t: f64) -> Located {
     let n = time.len();
     // numpy's searchsorted (left): the first sample at or after t.
     let mut i0 = time.partition_point(|&x| x < t);
     if n < 2 || i0 == 0 {
-        return (values[0], 0.0);
+        return Located::Hold(0);
     }
     if i0 == n {
-        return (values[n - 1], 0.0);
+        return Located::Hold(n - 1);
     }
-    let slope = |i: usize| if i + 1 < n { (values[i + 1] - values[i]) / (time[i + 1] - time[i]) } else { 0.0 };
     if isclose(t, time[i0]) && i0 < n - 1 && isclose(time[i0], time[i0 + 1]) {
         while i0 < n - 1 && isclose(time[i0], time[i0 + 1]) {
             i0 += 1;
         }
-        return (values[i0], slope(i0));
+        return Located::Step(i0);
     }
-    let (t0, t1) = (time[i0 - 1], time[i0]);
-    let w0 = (t1 - t) / (t1 - t0);
-    let w1 = 1.0 - w0;
-    (w0 * values[i0 - 1] + w1 * values[i0], (values[i0] - values[i0 - 1]) / (t1 - t0))
+    Located::Between(i0)
+}
+
+impl Located {
+    /// (value, slope) of the column `values` (as long as `time`) at the located time.
+    pub fn apply(self, time: &[f64], values: &[f64], t: f64) -> (f64, f64) {
+        let n = time.len();
+        match self {
+            Located::Hold(i) => (values[i], 0.0),
+            Located::Step(i) => (values[i], if i + 1 < n { (values[i + 1] - values[i]) / (time[i + 1] - time[i]) } else { 0.0 }),
+            Located::Between(i0) => {
+                let (t0, t1) = (time[i0 - 1], time[i0]);
+                let w0 = (t1 - t) / (t1 - t0);
+                let w1 = 1.0 - w0;
+                (w0 * values[i0 - 1] + w1 * values[i0], (values[i0] - values[i0 - 1]) / (t1 - t0))
+            }
+        }
+    }
 }
 
 /// Python's math.isclose with its defaults as FMPy calls it (rel 1e-9, abs 0).

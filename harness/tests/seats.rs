@@ -44,8 +44,7 @@ fn c_candidate(name: &str, m: f64, k: f64, c: f64, extra: &str) -> String {
 }
 
 fn run(sel: &Selection) -> Vec<SeatResult> {
-    let floors = harness::seats::reference_floors(sel).unwrap_or_else(|e| panic!("{e}"));
-    harness::seats::evaluate(sel, &(0..sel.candidates.len()).collect::<Vec<_>>(), &floors).unwrap_or_else(|e| panic!("{e}"))
+    harness::seats::evaluate(sel, &(0..sel.candidates.len()).collect::<Vec<_>>()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn ok<T: std::fmt::Debug>(o: &Outcome<T>) -> &T {

@@ -96,6 +96,15 @@ pub fn thread_cpu_s() -> f64 {
     ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }
 
+/// The CPU time of the whole process (every thread, user + system), s.
+pub fn process_cpu_s() -> f64 {
+    // SAFETY: getrusage fills the zeroed struct it is given; RUSAGE_SELF is always valid.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
+    let s = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    s(u.ru_utime) + s(u.ru_stime)
+}
+
 /// Wall-clock and thread CPU seconds of `f`.
 fn timed<T>(f: impl FnOnce() -> Result<T>) -> Result<((f64, f64), T)> {
     let (t0, c0) = (Instant::now(), thread_cpu_s());

@@ -44,14 +44,16 @@ pub(super) fn seats(t: &mut Table) -> Result<()> {
     let file = selection(dir.path())?;
     let out = dir.path().join("out");
     let opts = crate::seats::Options { out: out.clone(), shard: None, merge: vec![] };
-    let t0 = Instant::now();
+    let (t0, c0) = (Instant::now(), process_cpu_s());
     crate::seats::run(&file, &opts)?;
-    let wall = t0.elapsed().as_secs_f64();
+    let (wall, cpu) = (t0.elapsed().as_secs_f64(), process_cpu_s() - c0);
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    // With other processes on the cores the wall time is theirs too: CPU / cores is what the
+    // selection needs of idle cores (its runs keep every core busy but for the last one's tail).
     t.row(
         "`harness seats`: 10 candidates x 6 cases x 120 s (coupled + prescribed + sine sweep, reports, plots)",
         secs(wall),
-        format!("{cores} cores (rayon); goal 60 s on 2 cores; load average {}", loadavg()),
+        format!("CPU {cpu:.1} s (every thread), {:.1} s per core; {cores} cores (rayon); goal 60 s on 2 cores; load average {}", cpu / cores as f64, loadavg()),
     );
     Ok(())
 }

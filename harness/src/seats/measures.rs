@@ -53,7 +53,7 @@ pub fn measure(seat_all: &[f64], floor_all: &[f64], first: usize, travel: Option
         Ok((evaluation::rms(y).map_err(e)?, evaluation::vdv(y, fs).map_err(e)?, evaluation::mtvv(y, fs, evaluation::RunningRms::standard()).map_err(e)?, evaluation::crest_factor(y).map_err(e)?))
     };
     let (a_w_seat, vdv, mtvv, crest) = td(&s, "seat-pan acceleration")?;
-    let (a_w_floor, ..) = td(&f, "floor acceleration")?;
+    let a_w_floor = evaluation::rms(&f).map_err(|e| format!("floor acceleration: {e}"))?;
     let seat = &seat_all[first..];
     let (mut impacts, mut impact_peak, mut travel_fraction) = (None, None, None);
     if let Some((x, stroke)) = travel {

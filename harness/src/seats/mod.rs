@@ -85,9 +85,10 @@ impl SeatResult {
     }
 }
 
-/// One run of a candidate.
+/// One run: the machine with its reference seat in a case, or a run of a candidate.
 #[derive(Debug, Clone, Copy)]
 enum Job {
+    Reference(usize),
     Coupled(usize),
     Prescribed(usize),
     Sweep,
@@ -95,6 +96,7 @@ enum Job {
 }
 
 enum Done {
+    Floor(cosim::Result<FloorMotion>),
     Measures(Result<Measures, String>),
     Sweep(Result<Transmissibility, String>),
 }
@@ -130,6 +132,7 @@ pub(crate) fn measure_run(sel: &Selection, c: &selection::Candidate, sys: &cosim
 fn run_job(sel: &Selection, c: &selection::Candidate, job: Job, floors: &[FloorMotion], spectrum: Option<&FloorMotion>) -> Done {
     let name = |what: &str| format!("{} {what}", c.name);
     match job {
+        Job::Reference(k) => Done::Floor(reference_floor(sel, &sel.cases[k])),
         Job::Coupled(k) => {
             let case = &sel.cases[k];
             Done::Measures(runs::coupled(sel, case, c).map_err(|e| e.to_string()).and_then(|sys| measure_run(sel, c, &sys, FloorOf::Column(&sel.machine.floor.a))))
@@ -155,39 +158,77 @@ fn run_job(sel: &Selection, c: &selection::Candidate, job: Job, floors: &[FloorM
     }
 }
 
-/// The floor motion of every case with the reference seat (the prescribed mode's input).
-pub fn reference_floors(sel: &Selection) -> cosim::Result<Vec<FloorMotion>> {
-    let _loaded = cosim::fmu::keep_loaded();
-    sel.cases
-        .par_iter()
-        .map(|case| {
-            let sys = runs::reference(sel, case)?;
-            let rec = runs::execute(&sys).map_err(|e| cosim::Error::Other(format!("case '{}' with the reference seat: {e}", case.name)))?;
-            FloorMotion::recorded(sel, &rec, sys.output.statistics_from.unwrap_or(sys.experiment.start))
-        })
-        .collect()
+/// The floor motion of a case with the reference seat (the prescribed mode's input: the same
+/// for every candidate, so run once per case).
+fn reference_floor(sel: &Selection, case: &selection::Case) -> cosim::Result<FloorMotion> {
+    let sys = runs::reference(sel, case)?;
+    let rec = runs::execute(&sys).map_err(|e| cosim::Error::Other(format!("case '{}' with the reference seat: {e}", case.name)))?;
+    FloorMotion::recorded(sel, &rec, sys.output.statistics_from.unwrap_or(sys.experiment.start))
 }
 
-/// Runs the candidates with the given indices; the order of the results is theirs.
-pub fn evaluate(sel: &Selection, candidates: &[usize], floors: &[FloorMotion]) -> cosim::Result<Vec<SeatResult>> {
+/// Runs `jobs` on all cores, longest first (`cost` estimates each), so that no long run starts
+/// last while the other cores idle; the results are in the order of `jobs`.
+fn run_longest_first<J: Sync, R: Send>(jobs: &[J], cost: impl Fn(&J) -> u64, run: impl Fn(&J) -> R + Sync) -> Vec<R> {
+    let mut order: Vec<usize> = (0..jobs.len()).collect();
+    order.sort_by_key(|&j| std::cmp::Reverse(cost(&jobs[j])));
+    // par_bridge hands the items out one at a time in this order (par_iter would split the list
+    // into halves, one per core).
+    let mut done: Vec<(usize, R)> = order.into_iter().par_bridge().map(|j| (j, run(&jobs[j]))).collect();
+    done.sort_by_key(|(j, _)| *j);
+    done.into_iter().map(|(_, r)| r).collect()
+}
+
+/// Runs the candidates with the given indices; the order of the results is theirs. The
+/// reference runs (one per case) share the cores with the candidates' coupled runs and sweeps;
+/// the prescribed runs, which play the reference floors, follow.
+pub fn evaluate(sel: &Selection, candidates: &[usize]) -> cosim::Result<Vec<SeatResult>> {
+    if candidates.is_empty() {
+        return Ok(Vec::new());
+    }
     let spectrum = match &sel.lab.psd {
         Some(p) => Some(report::spectrum_floor(sel, &sel.path(p))?),
         None => None,
     };
     let _loaded = cosim::fmu::keep_loaded();
-    let mut jobs: Vec<(usize, Job)> = Vec::new();
+    // The cost of a run ~ steps x FMUs: a case in the machine, steps x 1 for a seat alone on its
+    // recorded floor (a case whose system cannot be built fails at once: 0).
+    let case_cost: Vec<(u64, u64)> = sel
+        .cases
+        .iter()
+        .map(|case| runs::reference(sel, case).map_or((0, 0), |s| ((s.steps() * s.instances.len()) as u64, (s.steps() / s.output.every.unwrap_or(1).max(1)) as u64)))
+        .collect();
+    let lab_cost = |seconds: f64| (seconds * LAB_FS) as u64;
+    let cost = |&(_, job): &(usize, Job)| match job {
+        Job::Reference(k) | Job::Coupled(k) => case_cost[k].0,
+        Job::Prescribed(k) => case_cost[k].1,
+        Job::Sweep => lab_cost(sel.lab.sweep_duration),
+        Job::Spectrum => lab_cost(sel.lab.psd_duration),
+    };
+    // A reference run has no candidate: its index is unused.
+    let mut first: Vec<(usize, Job)> = (0..sel.cases.len()).map(|k| (0, Job::Reference(k))).collect();
+    let mut then: Vec<(usize, Job)> = Vec::new();
     for &i in candidates {
         for k in 0..sel.cases.len() {
-            jobs.push((i, Job::Coupled(k)));
-            jobs.push((i, Job::Prescribed(k)));
+            first.push((i, Job::Coupled(k)));
+            then.push((i, Job::Prescribed(k)));
         }
-        jobs.push((i, Job::Sweep));
+        first.push((i, Job::Sweep));
         if spectrum.is_some() {
-            jobs.push((i, Job::Spectrum));
+            first.push((i, Job::Spectrum));
         }
     }
-    let done: Vec<Done> = jobs.par_iter().map(|&(i, job)| run_job(sel, &sel.candidates[i], job, floors, spectrum.as_ref())).collect();
-    let mut done = jobs.iter().zip(done);
+    let mut done = run_longest_first(&first, cost, |&(i, job)| run_job(sel, &sel.candidates[i], job, &[], spectrum.as_ref()));
+    let floors = done
+        .drain(..sel.cases.len())
+        .map(|d| match d {
+            Done::Floor(f) => f,
+            _ => unreachable!("the reference runs come first"),
+        })
+        .collect::<cosim::Result<Vec<_>>>()?;
+    let prescribed = run_longest_first(&then, cost, |&(i, job)| run_job(sel, &sel.candidates[i], job, &floors, None));
+    let mut done = first[sel.cases.len()..].iter().zip(done).chain(then.iter().zip(prescribed)).collect::<Vec<_>>();
+    done.sort_by_key(|((i, _), _)| candidates.iter().position(|c| c == i));
+    let mut done = done.into_iter();
     let mut out = Vec::new();
     for &i in candidates {
         let c = &sel.candidates[i];
@@ -241,8 +282,7 @@ pub fn run(selection: &std::path::Path, opts: &Options) -> cosim::Result<String>
     }
     let shard = opts.shard.unwrap_or(cosim::shard::Shard::ALL);
     let mine = shard.jobs(sel.candidates.len());
-    let floors = reference_floors(&sel)?;
-    let results = evaluate(&sel, &mine, &floors)?;
+    let results = evaluate(&sel, &mine)?;
     if opts.shard.is_some() {
         report::plots(&sel, &results, &opts.out)?;
         let file = opts.out.join(format!("seats-shard-{}-of-{}.toml", shard.k, shard.n));
