@@ -277,6 +277,14 @@ pub fn run(selection: &std::path::Path, opts: &Options) -> cosim::Result<String>
     std::fs::create_dir_all(&opts.out).map_err(|e| cosim::Error::Io { path: opts.out.clone(), source: e })?;
     if !opts.merge.is_empty() {
         let files = opts.merge.iter().map(|p| cosim::shard::ShardFile::<SeatResult>::read(p)).collect::<Result<Vec<_>, _>>().map_err(cosim::Error::Other)?;
+        let fp = fingerprint(&sel);
+        if let Some((p, _)) = opts.merge.iter().zip(&files).find(|(_, f)| f.fingerprint != fp || f.total != sel.candidates.len()) {
+            return Err(cosim::Error::Other(format!(
+                "{}: a shard of another selection than {} (its machine, cases, candidates or laboratory tests differ): run its shard again with this selection",
+                p.display(),
+                selection.display()
+            )));
+        }
         let results = cosim::shard::merge(files).map_err(cosim::Error::Other)?;
         return report::write(&sel, &results, &opts.out, false);
     }
@@ -302,7 +310,12 @@ pub fn run(selection: &std::path::Path, opts: &Options) -> cosim::Result<String>
     Ok(printed)
 }
 
-/// The candidates and cases by name, in order: shards of one selection share it.
+/// Everything that goes into a candidate's results (machine, cases with their hours, candidates,
+/// laboratory tests), in order: shards of one selection share it, a changed value changes it.
 fn fingerprint(sel: &Selection) -> String {
-    cosim::shard::fingerprint(sel.candidates.iter().map(|c| c.name.as_str()).chain(sel.cases.iter().map(|c| c.name.as_str())))
+    let parts: Vec<String> = std::iter::once(format!("{:?} {:?}", sel.machine, sel.lab))
+        .chain(sel.cases.iter().map(|c| format!("{c:?}")))
+        .chain(sel.candidates.iter().map(|c| format!("{c:?}")))
+        .collect();
+    cosim::shard::fingerprint(parts.iter().map(String::as_str))
 }
