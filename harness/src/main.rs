@@ -235,6 +235,10 @@ enum Command {
         /// parameter set; rerun scripts/reproduce.sh afterwards (it rebuilds the FMUs)
         #[arg(long)]
         calibrate: bool,
+        /// With --calibrate: write the calibration to FILE instead, leaving
+        /// fmu-ride/data/calibration.toml and the scenarios' cushion as they are
+        #[arg(long, value_name = "FILE", requires = "calibrate")]
+        calibration_out: Option<PathBuf>,
         /// No progress bar
         #[arg(long, short)]
         quiet: bool,
@@ -489,9 +493,9 @@ fn run(cli: Cli) -> cosim::Result<ExitCode> {
             opts.memory_child = memory_child.map(|h| (h, memory_mode));
             harness::bench::run(&opts)?;
         }
-        Command::Reproduce { out, quick, calibrate, quiet, strict, shard, shard_out, merge } => {
+        Command::Reproduce { out, quick, calibrate, calibration_out, quiet, strict, shard, shard_out, merge } => {
             if calibrate {
-                println!("{}", reproduction::calibrate(quick).map_err(cosim::Error::Other)?);
+                println!("{}", reproduction::calibrate(quick, calibration_out.as_deref()).map_err(cosim::Error::Other)?);
                 return Ok(ExitCode::SUCCESS);
             }
             let out = out.unwrap_or_else(|| PathBuf::from("results"));

@@ -19,7 +19,7 @@ use fmu_ride::calibration::{Alone, Calibration, UNKNOWNS, at_bound};
 use fmu_ride::params::Machine;
 use rayon::prelude::*;
 use std::fmt::Write as _;
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Issue 3's acceptance band for a natural frequency: the calibration may not trade a mode
 /// beyond it for a better rms. The penalty starts half a percent inside it, so that the optimum,
@@ -64,20 +64,13 @@ pub fn identified_point(base: &Inputs) -> Vec<f64> {
         .collect()
 }
 
-/// The tables the calibration fits: the nine of the target, and Table 5-4, the only one that
-/// isolates the cushion (the seat rows on the same floor).
+/// The tables the calibration fits, in its objective's order: the nine of the target, and
+/// Table 5-4, the only one that isolates the cushion (the seat rows on the same floor).
+pub const FITTED_IDS: [&str; 10] = ["4-2", "4-3", "4-4", "4-5", "5-1", "5-2", "5-3", "5-5", "5-6", "5-4"];
+
+/// The tables of [`FITTED_IDS`].
 pub fn target_tables(inp: &Inputs) -> Result<Vec<Table>, String> {
-    let mut t = Vec::new();
-    for m in Machine::all() {
-        t.push(tables::modes(inp, m)?);
-    }
-    for m in Machine::all() {
-        t.push(tables::transit(inp, m)?);
-    }
-    t.push(tables::operating(inp, false)?);
-    t.extend(tables::sensitivity_tables(inp, false, None)?);
-    t.push(single_table(inp, "5-4")?);
-    Ok(t)
+    FITTED_IDS.iter().map(|id| single_table(inp, id)).collect()
 }
 
 /// The fitted table `id` alone.
@@ -100,35 +93,60 @@ pub const TARGET_IDS: [&str; 9] = ["4-2", "4-3", "4-4", "4-5", "5-1", "5-2", "5-
 pub fn objective_of(tables: &[Table]) -> f64 {
     let mut j = 0.0;
     for t in tables {
-        j += t.rms_log().map_or(0.0, |r| r * r);
-        let modal = t.rows.iter().all(|r| r.unit == "Hz");
-        for r in &t.rows {
-            if let Some(o) = r.ours.filter(|o| *o > 0.0) {
-                let dev = (o / r.thesis).ln().abs();
-                let excess = (dev - (1.0 + r.axis.tolerance()).ln()).max(0.0);
-                j += excess * excess;
-                // Every mode, z_h included: Table 5-4 has its own (softer) cushion, so the
-                // vehicle cushion answers to the z_h mode like any other.
-                if modal {
-                    let e = (dev - (1.0 + MODE_PENALTY_FROM).ln()).max(0.0);
-                    j += MODE_WEIGHT * e * e;
-                }
+        add_terms(&mut j, t);
+    }
+    j
+}
+
+/// Adds table `t`'s terms of the objective to `j` (each is non-negative).
+fn add_terms(j: &mut f64, t: &Table) {
+    *j += t.rms_log().map_or(0.0, |r| r * r);
+    let modal = t.rows.iter().all(|r| r.unit == "Hz");
+    for r in &t.rows {
+        if let Some(o) = r.ours.filter(|o| *o > 0.0) {
+            let dev = (o / r.thesis).ln().abs();
+            let excess = (dev - (1.0 + r.axis.tolerance()).ln()).max(0.0);
+            *j += excess * excess;
+            // Every mode, z_h included: Table 5-4 has its own (softer) cushion, so the
+            // vehicle cushion answers to the z_h mode like any other.
+            if modal {
+                let e = (dev - (1.0 + MODE_PENALTY_FROM).ln()).max(0.0);
+                *j += MODE_WEIGHT * e * e;
             }
+        }
+    }
+}
+
+/// The objective at `inp` ([`objective_of`] its [`target_tables`], the same sum in the same
+/// order), or, as soon as the tables computed so far add up to more than `cutoff`, that partial
+/// sum: the remaining terms are non-negative, so the objective is above the cutoff too.
+pub fn objective_below(inp: &Inputs, cutoff: f64) -> f64 {
+    let mut j = 0.0;
+    for id in FITTED_IDS {
+        match single_table(inp, id) {
+            Ok(t) => add_terms(&mut j, &t),
+            Err(_) => return f64::INFINITY,
+        }
+        if j > cutoff {
+            break;
         }
     }
     j
 }
 
-fn to_x(u: &[f64]) -> Vec<f64> {
+/// The unit-cube point `u` in the unknowns' coordinates.
+pub fn to_x(u: &[f64]) -> Vec<f64> {
     u.iter().zip(&UNKNOWNS).map(|(u, k)| k.lo + u.clamp(0.0, 1.0) * (k.hi - k.lo)).collect()
 }
 
-fn objective(base: &Inputs, u: &[f64]) -> f64 {
-    target_tables(&base.calibrated(&to_x(u))).map_or(f64::INFINITY, |t| objective_of(&t))
+fn objective(base: &Inputs, u: &[f64], cutoff: f64) -> f64 {
+    EVALUATIONS.fetch_add(1, Ordering::Relaxed);
+    objective_below(&base.calibrated(&to_x(u)), cutoff)
 }
 
 /// Table `id`'s rms ln(ours/thesis) at the unit-cube point `u`.
 fn rms_alone(base: &Inputs, u: &[f64], id: &str) -> Option<f64> {
+    EVALUATIONS.fetch_add(1, Ordering::Relaxed);
     single_table(&base.calibrated(&to_x(u)), id).ok()?.rms_log()
 }
 
@@ -140,6 +158,13 @@ const ALONE_DE_FACTOR: usize = 2;
 
 /// Nelder-Mead on the unit cube (points clamped), `evals` objective evaluations at most.
 pub fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64], step: f64, evals: usize) -> (Vec<f64>, f64, usize) {
+    nelder_mead_below(&|u, _| f(u), start, step, evals)
+}
+
+/// [`nelder_mead`] of an `f(u, cutoff)` that may return any value above `cutoff` instead of
+/// its own (it then need not finish computing it): a point above the cutoff is rejected
+/// whatever its value, so the search takes the same steps to the same result.
+pub fn nelder_mead_below(f: &dyn Fn(&[f64], f64) -> f64, start: &[f64], step: f64, evals: usize) -> (Vec<f64>, f64, usize) {
     let n = start.len();
     let clamp = |v: Vec<f64>| v.into_iter().map(|x| x.clamp(0.0, 1.0)).collect::<Vec<f64>>();
     let mut pts: Vec<Vec<f64>> = vec![clamp(start.to_vec())];
@@ -148,7 +173,8 @@ pub fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64], step: f64, evals: u
         p[i] = if p[i] + step <= 1.0 { p[i] + step } else { p[i] - step };
         pts.push(clamp(p));
     }
-    let mut vals: Vec<f64> = pts.iter().map(|p| f(p)).collect();
+    let exact = f64::INFINITY;
+    let mut vals: Vec<f64> = pts.iter().map(|p| f(p, exact)).collect();
     let mut used = n + 1;
     while used < evals {
         let mut idx: Vec<usize> = (0..=n).collect();
@@ -161,25 +187,26 @@ pub fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64], step: f64, evals: u
         let c: Vec<f64> = (0..n).map(|j| pts[..n].iter().map(|p| p[j]).sum::<f64>() / n as f64).collect();
         let along = |t: f64| clamp((0..n).map(|j| c[j] + t * (pts[n][j] - c[j])).collect());
         let r = along(-1.0);
-        let fr = f(&r);
+        // Above the worst vertex, the reflection's value decides nothing (it is contracted).
+        let fr = f(&r, vals[n]);
         used += 1;
         if fr < vals[0] {
             let e = along(-2.0);
-            let fe = f(&e);
+            let fe = f(&e, fr);
             used += 1;
             if fe < fr { (pts[n], vals[n]) = (e, fe) } else { (pts[n], vals[n]) = (r, fr) }
         } else if fr < vals[n - 1] {
             (pts[n], vals[n]) = (r, fr);
         } else {
             let k = if fr < vals[n] { along(-0.5) } else { along(0.5) };
-            let fk = f(&k);
+            let fk = f(&k, vals[n].min(fr));
             used += 1;
             if fk < vals[n].min(fr) {
                 (pts[n], vals[n]) = (k, fk);
             } else {
                 for i in 1..=n {
                     pts[i] = clamp((0..n).map(|j| pts[0][j] + 0.5 * (pts[i][j] - pts[0][j])).collect());
-                    vals[i] = f(&pts[i]);
+                    vals[i] = f(&pts[i], exact);
                     used += 1;
                 }
             }
@@ -202,13 +229,19 @@ fn uniform(state: &mut u64) -> f64 {
 /// evaluations. Each generation's trials are drawn before any is evaluated and evaluated in
 /// parallel, so the result does not depend on the number of threads.
 pub fn differential_evolution(f: &(dyn Fn(&[f64]) -> f64 + Sync), n: usize, pop: usize, seeds: &[Vec<f64>], evals: usize, seed: u64) -> (Vec<f64>, f64, usize) {
+    differential_evolution_below(&|u, _| f(u), n, pop, seeds, evals, seed)
+}
+
+/// [`differential_evolution`] of an `f(u, cutoff)` as [`nelder_mead_below`]'s: a trial above
+/// its member's value is rejected whatever its own.
+pub fn differential_evolution_below(f: &(dyn Fn(&[f64], f64) -> f64 + Sync), n: usize, pop: usize, seeds: &[Vec<f64>], evals: usize, seed: u64) -> (Vec<f64>, f64, usize) {
     let mut st = seed.max(1);
     let pop = pop.max(4);
     let mut xs: Vec<Vec<f64>> = seeds.iter().take(pop).cloned().collect();
     while xs.len() < pop {
         xs.push((0..n).map(|_| uniform(&mut st)).collect());
     }
-    let mut fs: Vec<f64> = xs.par_iter().map(|x| f(x)).collect();
+    let mut fs: Vec<f64> = xs.par_iter().map(|x| f(x, f64::INFINITY)).collect();
     let mut used = pop;
     while used + pop <= evals {
         let trials: Vec<Vec<f64>> = (0..pop)
@@ -236,7 +269,7 @@ pub fn differential_evolution(f: &(dyn Fn(&[f64]) -> f64 + Sync), n: usize, pop:
                     .collect()
             })
             .collect();
-        let ft: Vec<f64> = trials.par_iter().map(|x| f(x)).collect();
+        let ft: Vec<f64> = trials.par_iter().zip(&fs).map(|(x, cutoff)| f(x, *cutoff)).collect();
         used += pop;
         for (i, (t, v)) in trials.into_iter().zip(ft).enumerate() {
             if v <= fs[i] {
@@ -267,8 +300,46 @@ pub fn score(base: &Inputs, calibration: Calibration) -> Result<Fit, String> {
     Ok(Fit { objective: objective_of(&tables), identified_objective: objective_of(&identified_tables), tables, identified_tables, inputs, calibration })
 }
 
-/// Fits the unknowns on the identified `base`; `starts` includes the identified point.
-pub fn calibrate(base: &Inputs, starts: usize, evals: usize, seed: u64, command: &str) -> Result<Fit, String> {
+/// Objective evaluations so far (joint and alone), for `harness bench`.
+pub static EVALUATIONS: AtomicUsize = AtomicUsize::new(0);
+
+/// One search of the joint fit: where it started, the objective it reached and its cost.
+pub struct Run {
+    pub start: String,
+    pub u: Vec<f64>,
+    pub objective: f64,
+    pub evaluations: usize,
+    /// The best objective after every [`TRACE_EVERY`] evaluations (how fast it converged).
+    pub trace: Vec<f64>,
+}
+
+pub const TRACE_EVERY: usize = 500;
+
+/// `f`, recording every value it returns.
+struct Traced<'a> {
+    f: &'a (dyn Fn(&[f64], f64) -> f64 + Sync),
+    values: std::sync::Mutex<Vec<f64>>,
+}
+
+impl Traced<'_> {
+    fn eval(&self, u: &[f64], cutoff: f64) -> f64 {
+        let j = (self.f)(u, cutoff);
+        self.values.lock().expect("trace lock").push(j);
+        j
+    }
+    fn trace(self) -> Vec<f64> {
+        let v = self.values.into_inner().expect("trace lock");
+        let mut best = f64::INFINITY;
+        v.chunks(TRACE_EVERY).map(|c| {
+            best = c.iter().copied().fold(best, f64::min);
+            best
+        }).collect()
+    }
+}
+
+/// The joint fit's searches on the identified `base` (`starts` local ones, the identified point
+/// first, and the global one last), on the coarse grid.
+pub fn joint_runs(base: &Inputs, starts: usize, evals: usize, seed: u64) -> Vec<Run> {
     let u0: Vec<f64> = identified_point(base).iter().zip(&UNKNOWNS).map(|(v, k)| (v - k.lo) / (k.hi - k.lo)).collect();
     let mut st = seed.max(1);
     let mut inits = vec![u0.clone()];
@@ -276,34 +347,59 @@ pub fn calibrate(base: &Inputs, starts: usize, evals: usize, seed: u64, command:
         inits.push((0..UNKNOWNS.len()).map(|_| uniform(&mut st)).collect());
     }
     let previous = GRID_DIVISOR.swap(8, Ordering::Relaxed);
-    let f = |v: &[f64]| objective(base, v);
-    let mut runs: Vec<(Vec<f64>, f64, usize)> = inits.par_iter().map(|u| {
+    let f = |v: &[f64], cutoff: f64| objective(base, v, cutoff);
+    // The global start (differential evolution over the whole cube with the identified point
+    // among its members, polished by the local search) runs first, beside the local ones.
+    let global = || {
+        let t = Traced { f: &f, values: Default::default() };
+        let (ug, _, eg) = differential_evolution_below(&|v, c| t.eval(v, c), UNKNOWNS.len(), DE_POPULATION, std::slice::from_ref(&u0), evals, seed ^ 0xDE);
+        let (ug, jg, ep) = nelder_mead_below(&|v, c| t.eval(v, c), &ug, 0.05, evals / 2);
+        Run { start: "differential evolution".into(), u: ug, objective: jg, evaluations: eg + ep, trace: t.trace() }
+    };
+    let local = |i: usize, u: &[f64]| {
         // A restart from the best point found tightens the simplex after the first descent.
-        let (u1, _, e1) = nelder_mead(&f, u, 0.2, evals / 2);
-        let (u2, j2, e2) = nelder_mead(&f, &u1, 0.05, evals / 2);
-        (u2, j2, e1 + e2)
-    }).collect();
-    // One global start besides the local ones: differential evolution over the whole cube
-    // (the identified point among its members), polished by the local search.
-    let (ug, _, eg) = differential_evolution(&f, UNKNOWNS.len(), DE_POPULATION, std::slice::from_ref(&u0), evals, seed ^ 0xDE);
-    let (ug, jg, ep) = nelder_mead(&f, &ug, 0.05, evals / 2);
-    runs.push((ug, jg, eg + ep));
-    let best = runs.iter().min_by(|a, b| a.1.total_cmp(&b.1)).ok_or("no calibration start")?;
-    // Each table's lowest rms alone: a relaxation (the other tables, the cell tolerances and the
-    // modes ignored; only the bounds kept), searched globally (differential evolution with the
-    // joint optimum among its members, then the local search from its best). A table whose
-    // lowest rms alone is above the target cannot meet it jointly, as far as this search finds.
-    let alone: Vec<Alone> = TARGET_IDS
-        .iter()
+        let t = Traced { f: &f, values: Default::default() };
+        let (u1, _, e1) = nelder_mead_below(&|v, c| t.eval(v, c), u, 0.2, evals / 2);
+        let (u2, j2, e2) = nelder_mead_below(&|v, c| t.eval(v, c), &u1, 0.05, evals / 2);
+        Run { start: if i == 0 { "identified point".into() } else { format!("random start {i}") }, u: u2, objective: j2, evaluations: e1 + e2, trace: t.trace() }
+    };
+    let mut runs: Vec<Run> = (0..=inits.len()).into_par_iter().map(|k| if k == 0 { global() } else { local(k - 1, &inits[k - 1]) }).collect();
+    // The local starts first, as reported.
+    runs.rotate_left(1);
+    GRID_DIVISOR.store(previous, Ordering::Relaxed);
+    runs
+}
+
+/// The best of the joint fit's runs.
+pub fn best_run(runs: &[Run]) -> Result<&Run, String> {
+    runs.iter().min_by(|a, b| a.objective.total_cmp(&b.objective)).ok_or_else(|| "no calibration start".into())
+}
+
+/// Each table's lowest rms alone: a relaxation (the other tables, the cell tolerances and the
+/// modes ignored; only the bounds kept), searched globally (differential evolution with the
+/// joint optimum `best` among its members, then the local search from its best). A table whose
+/// lowest rms alone is above the target cannot meet it jointly, as far as this search finds.
+pub fn alone_searches(base: &Inputs, best: &[f64], evals: usize, seed: u64) -> Vec<Alone> {
+    let previous = GRID_DIVISOR.swap(8, Ordering::Relaxed);
+    let alone = TARGET_IDS
+        .par_iter()
         .map(|id| {
             let f = |v: &[f64]| rms_alone(base, v, id).map_or(f64::INFINITY, |r| r * r);
-            let (u1, _, _) = differential_evolution(&f, UNKNOWNS.len(), DE_POPULATION, std::slice::from_ref(&best.0), ALONE_DE_FACTOR * evals, seed ^ 0xA1);
+            let (u1, _, _) = differential_evolution(&f, UNKNOWNS.len(), DE_POPULATION, &[best.to_vec()], ALONE_DE_FACTOR * evals, seed ^ 0xA1);
             let (u2, j2, _) = nelder_mead(&f, &u1, 0.05, evals / 2);
             Alone { table: id.to_string(), rms: j2.sqrt(), x: to_x(&u2) }
         })
         .collect();
     GRID_DIVISOR.store(previous, Ordering::Relaxed);
-    let calibration = Calibration { command: command.into(), seed, starts, evaluations: runs.iter().map(|r| r.2).sum(), x: to_x(&best.0), alone };
+    alone
+}
+
+/// Fits the unknowns on the identified `base`; `starts` includes the identified point.
+pub fn calibrate(base: &Inputs, starts: usize, evals: usize, seed: u64, command: &str) -> Result<Fit, String> {
+    let runs = joint_runs(base, starts, evals, seed);
+    let best = best_run(&runs)?;
+    let alone = alone_searches(base, &best.u, evals, seed);
+    let calibration = Calibration { command: command.into(), seed, starts, evaluations: runs.iter().map(|r| r.evaluations).sum(), x: to_x(&best.u), alone };
     score(base, calibration)
 }
 
@@ -339,11 +435,75 @@ mod tests {
         assert_eq!(differential_evolution(&g, 6, 36, &[vec![0.9; 6]], 36, 7).1, 0.0);
     }
 
+    /// Held by the tests that read or set the grid and FRF switches (process-wide).
+    static GRID_STATE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+    /// A search told that values above a cutoff decide nothing takes the same steps: Nelder-Mead
+    /// and differential evolution of an `f` that answers "far above" for every point above the
+    /// cutoff return the plain searches' result bit for bit.
+    #[test]
+    fn searches_with_a_cutoff_are_the_plain_searches() {
+        let f = |u: &[f64]| u.iter().enumerate().map(|(i, x)| (i + 1) as f64 * (x - 0.3).powi(2)).sum::<f64>() + (7.0 * u[0]).sin().powi(2);
+        let below = |u: &[f64], cutoff: f64| if f(u) > cutoff { 1e3 + cutoff } else { f(u) };
+        let start = [0.9, 0.1, 0.7, 0.5, 0.2];
+        let plain = nelder_mead(&f, &start, 0.2, 600);
+        assert_eq!(nelder_mead_below(&below, &start, 0.2, 600), plain);
+        assert!(plain.1 < 0.5 * f(&start), "{plain:?}");
+        let plain = differential_evolution(&f, 5, 20, &[start.to_vec()], 2000, 3);
+        assert_eq!(differential_evolution_below(&below, 5, 20, &[start.to_vec()], 2000, 3), plain);
+    }
+
+    /// At the committed point the objective with a cutoff is, without one, the report's
+    /// objective of the target tables bit for bit, and with one below it a value above the
+    /// cutoff (a partial sum, so not above the objective).
+    #[test]
+    fn the_objective_below_a_cutoff_is_the_objective_or_above_the_cutoff() {
+        let _grid = GRID_STATE.lock().unwrap_or_else(|e| e.into_inner());
+        let base = Inputs::identified(crate::thesis::Thesis::embedded().unwrap()).unwrap();
+        let inp = base.calibrated(&Calibration::committed().unwrap().x);
+        let j = objective_of(&target_tables(&inp).unwrap());
+        assert_eq!(objective_below(&inp, f64::INFINITY).to_bits(), j.to_bits());
+        assert_eq!(objective_below(&inp, j).to_bits(), j.to_bits());
+        for cutoff in [0.0, 0.1 * j, 0.9 * j] {
+            let partial = objective_below(&inp, cutoff);
+            assert!(partial > cutoff && partial <= j, "cutoff {cutoff}: {partial} (objective {j})");
+        }
+    }
+
+    /// Tables 5-2, 5-3, 5-5 and 5-6 take their nominal row from the floor case Table 5-1
+    /// computed on the same thread: each is bit for bit the table computed on a fresh thread,
+    /// where nothing is cached.
+    #[test]
+    fn cached_floor_cases_are_the_freshly_computed_ones() {
+        let _grid = GRID_STATE.lock().unwrap_or_else(|e| e.into_inner());
+        let base = Inputs::identified(crate::thesis::Thesis::embedded().unwrap()).unwrap();
+        let inp = base.calibrated(&Calibration::committed().unwrap().x);
+        let cells = |t: &Table| t.rows.iter().map(|r| (r.label.clone(), r.ours.map(f64::to_bits))).collect::<Vec<_>>();
+        for (id, nominal_row) in [("5-2", "1.00 "), ("5-3", "1.00 "), ("5-5", "unsuspended "), ("5-6", "1.00 X_a ")] {
+            let fresh = std::thread::scope(|s| s.spawn(|| cells(&single_table(&inp, id).unwrap())).join().unwrap());
+            let cached = std::thread::scope(|s| {
+                s.spawn(|| {
+                    let nominal = single_table(&inp, "5-1").unwrap();
+                    (cells(&nominal), cells(&single_table(&inp, id).unwrap()))
+                })
+                .join()
+                .unwrap()
+            });
+            assert_eq!(cached.1, fresh, "{id}");
+            // The nominal row is Table 5-1's 10 km/h class C case.
+            let of = |c: &[(String, Option<u64>)], pat: &dyn Fn(&str) -> bool| c.iter().filter(|(l, _)| pat(l)).map(|x| x.1).collect::<Vec<_>>();
+            let nominal = of(&fresh, &|l| l.starts_with(nominal_row));
+            assert_eq!(nominal.len(), 6, "{id}");
+            assert_eq!(of(&cached.0, &|l| l.starts_with("10 km/h class C ")), nominal, "{id}");
+        }
+    }
+
     /// The calibration's objective at the committed point, on its coarse grid and at full
     /// resolution, is the same through the modal expansion as through the direct solve of every
     /// frequency (the objective before the modal FRFs): within 1e-9.
     #[test]
     fn the_objective_is_the_direct_solve_s() {
+        let _grid = GRID_STATE.lock().unwrap_or_else(|e| e.into_inner());
         use crate::linear::{DIRECT_FRF, GRID_DIVISOR};
         let base = Inputs::identified(crate::thesis::Thesis::embedded().unwrap()).unwrap();
         let inp = base.calibrated(&Calibration::committed().unwrap().x);

@@ -156,18 +156,36 @@ pub fn calibration_file() -> Result<PathBuf, String> {
     Ok(checkout()?.join("fmu-ride").join("data").join("calibration.toml"))
 }
 
+/// The joint calibration's settings (starts incl. the identified point, evaluations per local
+/// search, seed) and its command line.
+pub fn calibration_settings(quick: bool) -> (usize, usize, u64, String) {
+    let (starts, evals, seed) = if quick { (2, 400, 2631) } else { (4, 6000, 2631) };
+    (starts, evals, seed, format!("harness reproduce --calibrate{}", if quick { " --quick" } else { "" }))
+}
+
+/// The header line of a written calibration: its objective and per-table rms.
+pub fn calibration_summary(fit: &calibrate::Fit) -> String {
+    let rms = fit.tables.iter().map(|x| format!("{} {}", x.id, x.rms_log().map_or("-".into(), |r| format!("{r:.3}")))).collect::<Vec<_>>().join(", ");
+    format!("Objective {:.5} (frequency identification alone: {:.5}); rms ln(ours/thesis) per table: {rms}.", fit.objective, fit.identified_objective)
+}
+
 /// `harness reproduce --calibrate`: fits the joint calibration on the frequency identification
 /// and writes `fmu-ride/data/calibration.toml`. The FMUs and the harness embed that file, so
 /// the reproduction with the new set is the next `scripts/reproduce.sh` (which rebuilds them).
-pub fn calibrate(quick: bool) -> Result<String, String> {
+/// With `out`, writes there instead and leaves the committed file and the scenarios alone.
+pub fn calibrate(quick: bool, out: Option<&Path>) -> Result<String, String> {
     let base = Inputs::identified(thesis::Thesis::embedded()?)?;
-    let (starts, evals, seed) = if quick { (2, 400, 2631) } else { (4, 6000, 2631) };
-    let cmd = format!("harness reproduce --calibrate{}", if quick { " --quick" } else { "" });
+    let (starts, evals, seed, cmd) = calibration_settings(quick);
     let fit = calibrate::calibrate(&base, starts, evals, seed, &cmd)?;
-    let rms = fit.tables.iter().map(|x| format!("{} {}", x.id, x.rms_log().map_or("-".into(), |r| format!("{r:.3}")))).collect::<Vec<_>>().join(", ");
-    let summary = format!("Objective {:.5} (frequency identification alone: {:.5}); rms ln(ours/thesis) per table: {rms}.", fit.objective, fit.identified_objective);
-    let file = calibration_file()?;
+    let summary = calibration_summary(&fit);
+    let file = match out {
+        Some(f) => f.to_path_buf(),
+        None => calibration_file()?,
+    };
     std::fs::write(&file, fit.calibration.to_toml(&summary)).map_err(|e| format!("{}: {e}", file.display()))?;
+    if out.is_some() {
+        return Ok(format!("{summary}\nwrote {} (fmu-ride/data/calibration.toml and the scenarios are left as they are)", file.display()));
+    }
     let x = |name: &str| fmu_ride::calibration::UNKNOWNS.iter().position(|u| u.name == name).map(|i| fit.calibration.x[i]).unwrap_or(f64::NAN);
     let mut rewritten = Vec::new();
     let dir = checkout()?.join("harness").join("scenarios");

@@ -352,18 +352,64 @@ impl<'a> Operating<'a> {
     }
     /// [`Operating::at`] for several (speed km/h, road class) cases of one vehicle.
     pub fn cases(&self, p: &RideParams, s: &SeatLinear, cases: &[(f64, &str)], sensors: &[(&str, Weighting)]) -> Result<Vec<Vec<(f64, f64)>>, String> {
-        let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
-        let names: Vec<&str> = sensors.iter().map(|s| s.0).collect();
-        let modal = super::linear::SensorModes::of(&veh, &names)?;
-        cases
-            .iter()
-            .map(|(speed_kmh, class)| {
+        let key = |speed_kmh: f64, class: &str| CaseKey::new(self, p, s, speed_kmh, class, sensors);
+        let mut out: Vec<Option<Vec<(f64, f64)>>> = cases.iter().map(|(v, c)| CASES.with_borrow(|m| m.get(&key(*v, c)))).collect();
+        if out.iter().any(Option::is_none) {
+            let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
+            let names: Vec<&str> = sensors.iter().map(|s| s.0).collect();
+            let modal = super::linear::SensorModes::of(&veh, &names)?;
+            for ((speed_kmh, class), o) in cases.iter().zip(&mut out).filter(|(_, o)| o.is_none()) {
                 let v = speed_kmh / 3.6;
                 let tr = Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed: v };
-                tr.iso_by(&modal, sensors, &self.road_psd(class, v)?, OPERATING_BAND.0, OPERATING_BAND.1)
-            })
-            .collect()
+                let r = tr.iso_by(&modal, sensors, &self.road_psd(class, v)?, OPERATING_BAND.0, OPERATING_BAND.1)?;
+                CASES.with_borrow_mut(|m| m.put(key(*speed_kmh, class), r.clone()));
+                *o = Some(r);
+            }
+        }
+        Ok(out.into_iter().flatten().collect())
     }
+}
+
+/// Everything a floor case's figures are computed from, bit for bit: the vehicle's parameters,
+/// the road, the sensors and the resolution. Table 5-1's 10 km/h class C case is the nominal row of Tables
+/// 5-2, 5-3, 5-5 and 5-6, and the calibration evaluates them together tens of thousands of times.
+#[derive(PartialEq)]
+struct CaseKey {
+    bits: Vec<u64>,
+    class: String,
+    sensors: Vec<(String, &'static str)>,
+    classes: RoadClasses,
+}
+
+impl CaseKey {
+    fn new(op: &Operating, p: &RideParams, s: &SeatLinear, speed_kmh: f64, class: &str, sensors: &[(&str, Weighting)]) -> Self {
+        let mut bits: Vec<u64> = RideParams::ACCESSORS.iter().map(|(_, get, _)| get(p).to_bits()).collect();
+        bits.extend([s.m_s, s.m_h, s.k_s.unwrap_or(f64::NAN), s.c_s, s.k_h, s.c_h, op.road, speed_kmh].map(f64::to_bits));
+        // The resolution and the FRF path the figures were computed with.
+        bits.extend([s.k_s.is_some() as u64, super::linear::grid(1 << 20) as u64, super::linear::DIRECT_FRF.load(std::sync::atomic::Ordering::Relaxed) as u64]);
+        CaseKey { bits, class: class.into(), sensors: sensors.iter().map(|(n, w)| (n.to_string(), w.name())).collect(), classes: op.classes }
+    }
+}
+
+/// The last floor cases computed on this thread (a handful: one evaluation's repeats).
+#[derive(Default)]
+struct CaseCache(std::collections::VecDeque<(CaseKey, Vec<(f64, f64)>)>);
+
+impl CaseCache {
+    const SIZE: usize = 16;
+    fn get(&self, k: &CaseKey) -> Option<Vec<(f64, f64)>> {
+        self.0.iter().find(|(key, _)| key == k).map(|(_, v)| v.clone())
+    }
+    fn put(&mut self, k: CaseKey, v: Vec<(f64, f64)>) {
+        if self.0.len() == Self::SIZE {
+            self.0.pop_front();
+        }
+        self.0.push_back((k, v));
+    }
+}
+
+thread_local! {
+    static CASES: std::cell::RefCell<CaseCache> = Default::default();
 }
 
 fn rows_a_aw(label: &str, thesis: &(Vec<f64>, Vec<f64>), ours: &[(f64, f64)], axes: &[Axis]) -> Vec<Row> {

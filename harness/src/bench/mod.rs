@@ -21,9 +21,13 @@
 //! - `reproduce`: `harness reproduce` and `harness reproduce --quick` end to end (child processes).
 //! - `user-calibration`: `harness calibrate`'s fit of the synthetic machine of its recovery test
 //!   (6 unknowns, 16 measured values), all cores.
+//! - `calibration` (only on request: about 10 minutes on 2 cores): `harness reproduce
+//!   --calibrate`'s joint fit and "alone" searches as that command runs them, written to a
+//!   temporary file; wall and CPU time, evaluations, objective.
 //! - `profile` (only on request): the three-FMU vehicle's loop alone, for `perf record`.
 
 mod boundary;
+mod calibration;
 mod compaction;
 mod floor;
 mod memory;
@@ -37,6 +41,7 @@ pub use boundary::{Trivial, TrivialSlave, ns_per_call};
 pub use floor::{Direct, DirectLoop, MONOLITHIC_COLUMNS, Monolithic};
 pub use memory::peak_rss_kb;
 use boundary::boundary;
+use calibration::calibration;
 use compaction::compaction;
 use memory::{memory, memory_child};
 use seats::seats;
@@ -198,7 +203,7 @@ fn secs(x: f64) -> String {
 }
 
 /// Every section `--only` can name.
-pub const SECTIONS: [&str; 11] = ["transit", "boundary", "compaction", "third-party", "sweep", "seats", "memory", "reproduce", "user-calibration", "seeds", "profile"];
+pub const SECTIONS: [&str; 12] = ["transit", "boundary", "compaction", "third-party", "sweep", "seats", "memory", "reproduce", "user-calibration", "calibration", "seeds", "profile"];
 
 /// Runs the selected sections and prints the table (Markdown); returns it.
 pub fn run(opts: &Options) -> Result<String> {
@@ -280,6 +285,10 @@ pub fn run(opts: &Options) -> Result<String> {
             let _ = std::fs::remove_dir_all(&out);
             t.row(&format!("`harness reproduce{}` end to end", if quick { " --quick" } else { "" }), secs(dt), format!("{status}; all cores (rayon)"));
         }
+    }
+    // Only on request: it is longer than every other section together.
+    if opts.only.iter().any(|o| o == "calibration") {
+        calibration(&mut t)?;
     }
     if on("user-calibration") {
         let (problem, hidden) = reproduction::user_calibration::synthetic().map_err(Error::Other)?;
