@@ -72,21 +72,23 @@ impl Travel<'_> {
     }
 
     fn mean_squares_by(&self, modal: &Option<SensorModes>, sensors: &[&str], psd: &dyn Fn(f64) -> f64, lo: f64, hi: f64, n: usize) -> Result<Vec<f64>, String> {
-        let n = n.max(2) + n % 2;
-        let (a, b) = (lo.ln(), hi.ln());
-        let du = (b - a) / n as f64;
+        let grid = SimpsonGrid::new(lo, hi, n);
+        let frfs = modal.as_ref().map(|m| grid.frfs(m));
+        self.mean_squares_on(&grid, frfs.as_deref(), sensors, psd)
+    }
+
+    /// Mean squares on `grid`, from the sensors' front and rear FRFs at its points (`frfs`, by
+    /// [`SimpsonGrid::frfs`]) or, without them, by the direct solve.
+    fn mean_squares_on(&self, grid: &SimpsonGrid, frfs: Option<&[Vec<[Complex<f64>; 2]>]>, sensors: &[&str], psd: &dyn Fn(f64) -> f64) -> Result<Vec<f64>, String> {
         let mut sum = vec![0.0; sensors.len()];
-        let (mut inv, mut h) = (Vec::new(), vec![Complex::new(0.0, 0.0); sensors.len()]);
-        for i in 0..=n {
-            let f = (a + i as f64 * du).exp();
-            let wgt = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+        for (i, &(f, wgt)) in grid.points.iter().enumerate() {
             let s = psd(f) * f * wgt;
-            match modal {
-                Some(m) => {
+            match frfs {
+                Some(h) => {
                     let w = 2.0 * PI * f;
-                    m.frf_into(w, self.delay(w), &mut inv, &mut h);
-                    for (acc, h) in sum.iter_mut().zip(&h) {
-                        *acc += w.powi(4) * h.norm_sqr() * s;
+                    let delay = self.delay(w);
+                    for (acc, [hf, hr]) in sum.iter_mut().zip(&h[i]) {
+                        *acc += w.powi(4) * (hf + hr * delay).norm_sqr() * s;
                     }
                 }
                 None => {
@@ -96,7 +98,7 @@ impl Travel<'_> {
                 }
             }
         }
-        Ok(sum.into_iter().map(|x| x * du / 3.0).collect())
+        Ok(sum.into_iter().map(|x| x * grid.du / 3.0).collect())
     }
 
     /// Overall rms over [lo, hi] (Eq 5.1).
@@ -114,19 +116,31 @@ impl Travel<'_> {
     /// [`Travel::iso`] with the modal expansion of these sensors on this vehicle already made
     /// (one vehicle at several speeds and roads).
     pub fn iso_by(&self, modal: &Option<SensorModes>, sensors: &[(&str, Weighting)], psd: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> Result<Vec<(f64, f64)>, String> {
+        Ok(Self::iso_cases(&[(self, psd)], modal, sensors, lo, hi)?.remove(0))
+    }
+
+    /// [`Travel::iso_by`] for several travels of one vehicle (speeds, each on its road PSD): the
+    /// sensors' FRFs at each integration point are made once for all of them.
+    pub fn iso_cases(travels: &[(&Travel, &dyn Fn(f64) -> f64)], modal: &Option<SensorModes>, sensors: &[(&str, Weighting)], lo: f64, hi: f64) -> Result<Vec<Vec<(f64, f64)>>, String> {
         let names: Vec<&str> = sensors.iter().map(|s| s.0).collect();
-        let a = self.mean_squares_by(modal, &names, psd, lo, hi, grid(2000))?;
+        let on = |grid: &SimpsonGrid| -> Result<Vec<Vec<f64>>, String> {
+            let frfs = modal.as_ref().map(|m| grid.frfs(m));
+            travels.iter().map(|(tr, psd)| tr.mean_squares_on(grid, frfs.as_deref(), &names, psd)).collect()
+        };
+        let a = on(&SimpsonGrid::new(lo, hi, grid(2000)))?;
         let bands = third_octave_bands(lo, hi).map_err(|e| e.to_string())?;
-        let mut aw2 = vec![0.0; sensors.len()];
+        let mut aw2 = vec![vec![0.0; sensors.len()]; travels.len()];
         for band in &bands {
             // 96 intervals per band resolve a mode of zeta 0.02 at the band centre.
-            let ms = self.mean_squares_by(modal, &names, psd, band.lower, band.upper, grid(96))?;
-            for (k, (_, wgt)) in sensors.iter().enumerate() {
-                let factor = wgt.table_factor(band.nominal).ok_or_else(|| format!("no ISO 2631-1 table factor for {} at {} Hz", wgt.name(), band.nominal))?;
-                aw2[k] += factor * factor * ms[k];
+            let ms = on(&SimpsonGrid::new(band.lower, band.upper, grid(96)))?;
+            for (aw2, ms) in aw2.iter_mut().zip(ms) {
+                for (k, (_, wgt)) in sensors.iter().enumerate() {
+                    let factor = wgt.table_factor(band.nominal).ok_or_else(|| format!("no ISO 2631-1 table factor for {} at {} Hz", wgt.name(), band.nominal))?;
+                    aw2[k] += factor * factor * ms[k];
+                }
             }
         }
-        Ok(a.into_iter().zip(aw2).map(|(a, w2)| (a.sqrt(), w2.sqrt())).collect())
+        Ok(a.into_iter().zip(aw2).map(|(a, aw2)| a.into_iter().zip(aw2).map(|(a, w2)| (a.sqrt(), w2.sqrt())).collect()).collect())
     }
 
     /// Acceleration PSD of each sensor at the frequencies `f`.
@@ -139,6 +153,36 @@ impl Travel<'_> {
             }
         }
         Ok(out)
+    }
+}
+
+/// Simpson's rule on a logarithmic grid of `n` intervals (made even) over [lo, hi] Hz: each
+/// point's frequency and weight f x (1, 4, 2, ..., 4, 1); the integral is du / 3 times the sum.
+struct SimpsonGrid {
+    points: Vec<(f64, f64)>,
+    du: f64,
+}
+
+impl SimpsonGrid {
+    fn new(lo: f64, hi: f64, n: usize) -> Self {
+        let n = n.max(2) + n % 2;
+        let (a, b) = (lo.ln(), hi.ln());
+        let du = (b - a) / n as f64;
+        let points = (0..=n).map(|i| ((a + i as f64 * du).exp(), if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 })).collect();
+        SimpsonGrid { points, du }
+    }
+
+    /// At every point, each sensor's displacement FRFs to the front and the rear input.
+    fn frfs(&self, m: &SensorModes) -> Vec<Vec<[Complex<f64>; 2]>> {
+        let mut inv = Vec::new();
+        self.points
+            .iter()
+            .map(|&(f, _)| {
+                let mut h = vec![[Complex::new(0.0, 0.0); 2]; m.residue.len()];
+                m.inputs_into(2.0 * PI * f, &mut inv, &mut h);
+                h
+            })
+            .collect()
     }
 }
 
@@ -252,9 +296,8 @@ impl SensorModes {
         Ok(Some(out))
     }
 
-    /// The sensors' displacement FRFs to a profile traversed with the rear input delayed by
-    /// `delay`, into `out` (one per sensor).
-    pub fn frf_into(&self, w: f64, delay: Complex<f64>, inv: &mut Vec<Complex<f64>>, out: &mut [Complex<f64>]) {
+    /// Each sensor's displacement FRFs to the front and to the rear input, into `out`.
+    fn inputs_into(&self, w: f64, inv: &mut Vec<Complex<f64>>, out: &mut [[Complex<f64>; 2]]) {
         let s = Complex::new(0.0, w);
         inv.clear();
         inv.extend(self.lambda.iter().map(|l| (s - l).inv()));
@@ -264,14 +307,16 @@ impl SensorModes {
                 hf += q[0] * i;
                 hr += q[1] * i;
             }
-            *h = hf + hr * delay;
+            *h = [hf, hr];
         }
     }
 
+    /// The sensors' displacement FRFs to a profile traversed with the rear input delayed by
+    /// `delay`.
     pub fn frf(&self, w: f64, delay: Complex<f64>) -> Vec<Complex<f64>> {
-        let mut out = vec![Complex::new(0.0, 0.0); self.residue.len()];
-        self.frf_into(w, delay, &mut Vec::new(), &mut out);
-        out
+        let mut h = vec![[Complex::new(0.0, 0.0); 2]; self.residue.len()];
+        self.inputs_into(w, &mut Vec::new(), &mut h);
+        h.into_iter().map(|[hf, hr]| hf + hr * delay).collect()
     }
 }
 

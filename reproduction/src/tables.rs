@@ -358,12 +358,14 @@ impl<'a> Operating<'a> {
             let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
             let names: Vec<&str> = sensors.iter().map(|s| s.0).collect();
             let modal = super::linear::SensorModes::of(&veh, &names)?;
-            for ((speed_kmh, class), o) in cases.iter().zip(&mut out).filter(|(_, o)| o.is_none()) {
-                let v = speed_kmh / 3.6;
-                let tr = Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed: v };
-                let r = tr.iso_by(&modal, sensors, &self.road_psd(class, v)?, OPERATING_BAND.0, OPERATING_BAND.1)?;
+            let missing: Vec<(usize, &(f64, &str))> = cases.iter().enumerate().filter(|(i, _)| out[*i].is_none()).collect();
+            let travels: Vec<Travel> = missing.iter().map(|(_, (speed_kmh, _))| Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed: speed_kmh / 3.6 }).collect();
+            let psds = missing.iter().map(|(_, (speed_kmh, class))| self.road_psd(class, speed_kmh / 3.6)).collect::<Result<Vec<_>, _>>()?;
+            let with: Vec<(&Travel, &dyn Fn(f64) -> f64)> = travels.iter().zip(&psds).map(|(t, p)| (t, p as &dyn Fn(f64) -> f64)).collect();
+            let figures = Travel::iso_cases(&with, &modal, sensors, OPERATING_BAND.0, OPERATING_BAND.1)?;
+            for ((i, (speed_kmh, class)), r) in missing.into_iter().zip(figures) {
                 CASES.with_borrow_mut(|m| m.put(key(*speed_kmh, class), r.clone()));
-                *o = Some(r);
+                out[i] = Some(r);
             }
         }
         Ok(out.into_iter().flatten().collect())
