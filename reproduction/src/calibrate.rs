@@ -470,6 +470,22 @@ mod tests {
         }
     }
 
+    /// The calibration computes each sensitivity table alone and Table 5-4 without its
+    /// cross-check note: every cell is the report's, bit for bit.
+    #[test]
+    fn the_fitted_tables_are_the_report_s() {
+        let _grid = GRID_STATE.lock().unwrap_or_else(|e| e.into_inner());
+        let base = Inputs::identified(crate::thesis::Thesis::embedded().unwrap()).unwrap();
+        let inp = base.calibrated(&Calibration::committed().unwrap().x);
+        let cells = |t: &Table| t.rows.iter().map(|r| (r.label.clone(), r.ours.map(f64::to_bits))).collect::<Vec<_>>();
+        let report = tables::sensitivity(&inp).unwrap();
+        for id in ["5-2", "5-3", "5-4", "5-5", "5-6"] {
+            let t = report.iter().find(|t| t.id == id).unwrap();
+            assert_eq!(cells(&single_table(&inp, id).unwrap()), cells(t), "{id}");
+        }
+        assert!(report.iter().find(|t| t.id == "5-4").unwrap().notes.iter().any(|n| n.starts_with("Cross-check")));
+    }
+
     /// Tables 5-2, 5-3, 5-5 and 5-6 take their nominal row from the floor case Table 5-1
     /// computed on the same thread: each is bit for bit the table computed on a fresh thread,
     /// where nothing is cached.

@@ -554,7 +554,8 @@ pub fn sensitivity(inp: &Inputs) -> Result<Vec<Table>, String> {
 }
 
 /// Tables 5-2..5-8; `all = false` leaves out 5-4 and 5-8 (not in the rms target; the calibration adds 5-4 on its own), for the calibration's inner loop.
-/// `only`: compute that table alone (the calibration's per-table fits).
+/// `only`: compute that table alone (the calibration's objective and per-table fits), without
+/// Table 5-4's cross-check note through the seat FMU's equations (half its cost).
 pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result<Vec<Table>, String> {
     let want = |id: &str| only.is_none_or(|o| o == id);
     let th = &inp.thesis;
@@ -627,7 +628,10 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
         rows.extend(rows_a_aw(&key, &th.a_aw(&["sensitivity", "seat", &key])?, &ours, &[Axis::Vertical]));
         // Cross-check through the seat FMU's own linear model (fmu_seat::linear, the FMU's
         // equations without friction and stops): occupant PSD = |T_h|^2 x floor PSD of the
-        // coupled vehicle.
+        // coupled vehicle. A note of the report: the calibration (`only`) does not read it.
+        if only.is_some() {
+            continue;
+        }
         let mut fp = sp.clone();
         fp.configuration = if nums.len() >= 2 { 2 } else { 0 };
         (fp.m_s, fp.m_h, fp.k_h, fp.c_h) = (s.m_s, s.m_h, s.k_h, s.c_h);
@@ -653,7 +657,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
         title: format!("Suspension seats (f_ns, zeta_s by Eqs 5.4-5.5), occupant vertical at the seat interface, {}", common.replace("operator-station floor, ", "")),
         target: false,
         rows,
-        notes: vec![format!("Seat suspension k_s, c_s from f_ns, zeta_s by the seat FMU's Eqs 5.4-5.5 (fmu_seat::params) on its m_h = {} kg, m_s = {} kg; cushion on every row: the \"softer cushion\" the text names for this table, Table 4-1's k_h = {k_soft:.0} N/m (3.2 Hz with the vehicle's occupant), at the vehicle cushion's damping ratio zeta_h = {zeta_h:.3}. The ride validation (Tables 4-2..4-5) and the floor tables keep the stiffer vehicle cushion of the z_h = 6.1 Hz mode (f_h calibrated): the two cushions are the thesis's resolution of its own Table 4-1 / Table 4-2 contradiction (fmu-ride MODAL.md).", sp.m_h, sp.m_s), format!("Cross-check through the seat FMU's equations: the occupant a from fmu_seat::linear::transmissibility (the Seat FMU's model without friction and end stops) times the floor PSD of the coupled vehicle, against the table's a: {}.", seat_check.join("; "))],
+        notes: [format!("Seat suspension k_s, c_s from f_ns, zeta_s by the seat FMU's Eqs 5.4-5.5 (fmu_seat::params) on its m_h = {} kg, m_s = {} kg; cushion on every row: the \"softer cushion\" the text names for this table, Table 4-1's k_h = {k_soft:.0} N/m (3.2 Hz with the vehicle's occupant), at the vehicle cushion's damping ratio zeta_h = {zeta_h:.3}. The ride validation (Tables 4-2..4-5) and the floor tables keep the stiffer vehicle cushion of the z_h = 6.1 Hz mode (f_h calibrated): the two cushions are the thesis's resolution of its own Table 4-1 / Table 4-2 contradiction (fmu-ride MODAL.md).", sp.m_h, sp.m_s)].into_iter().chain((!seat_check.is_empty()).then(|| format!("Cross-check through the seat FMU's equations: the occupant a from fmu_seat::linear::transmissibility (the Seat FMU's model without friction and end stops) times the floor PSD of the coupled vehicle, against the table's a: {}.", seat_check.join("; ")))).collect(),
     });
 
     }
