@@ -435,6 +435,15 @@ mod tests {
         assert_eq!(differential_evolution(&g, 6, 36, &[vec![0.9; 6]], 36, 7).1, 0.0);
     }
 
+    fn committed_inputs() -> Inputs {
+        Inputs::identified(crate::thesis::Thesis::embedded().unwrap()).unwrap().calibrated(&Calibration::committed().unwrap().x)
+    }
+
+    /// Every cell's label and value, bit for bit.
+    fn cells(t: &Table) -> Vec<(String, Option<u64>)> {
+        t.rows.iter().map(|r| (r.label.clone(), r.ours.map(f64::to_bits))).collect()
+    }
+
     /// Held by the tests that read or set the grid and FRF switches (process-wide).
     static GRID_STATE: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
@@ -459,8 +468,7 @@ mod tests {
     #[test]
     fn the_objective_below_a_cutoff_is_the_objective_or_above_the_cutoff() {
         let _grid = GRID_STATE.lock().unwrap_or_else(|e| e.into_inner());
-        let base = Inputs::identified(crate::thesis::Thesis::embedded().unwrap()).unwrap();
-        let inp = base.calibrated(&Calibration::committed().unwrap().x);
+        let inp = committed_inputs();
         let j = objective_of(&target_tables(&inp).unwrap());
         assert_eq!(objective_below(&inp, f64::INFINITY).to_bits(), j.to_bits());
         assert_eq!(objective_below(&inp, j).to_bits(), j.to_bits());
@@ -475,9 +483,7 @@ mod tests {
     #[test]
     fn the_fitted_tables_are_the_report_s() {
         let _grid = GRID_STATE.lock().unwrap_or_else(|e| e.into_inner());
-        let base = Inputs::identified(crate::thesis::Thesis::embedded().unwrap()).unwrap();
-        let inp = base.calibrated(&Calibration::committed().unwrap().x);
-        let cells = |t: &Table| t.rows.iter().map(|r| (r.label.clone(), r.ours.map(f64::to_bits))).collect::<Vec<_>>();
+        let inp = committed_inputs();
         let report = tables::sensitivity(&inp).unwrap();
         for id in ["5-2", "5-3", "5-4", "5-5", "5-6"] {
             let t = report.iter().find(|t| t.id == id).unwrap();
@@ -492,9 +498,7 @@ mod tests {
     #[test]
     fn cached_floor_cases_are_the_freshly_computed_ones() {
         let _grid = GRID_STATE.lock().unwrap_or_else(|e| e.into_inner());
-        let base = Inputs::identified(crate::thesis::Thesis::embedded().unwrap()).unwrap();
-        let inp = base.calibrated(&Calibration::committed().unwrap().x);
-        let cells = |t: &Table| t.rows.iter().map(|r| (r.label.clone(), r.ours.map(f64::to_bits))).collect::<Vec<_>>();
+        let inp = committed_inputs();
         for (id, nominal_row) in [("5-2", "1.00 "), ("5-3", "1.00 "), ("5-5", "unsuspended "), ("5-6", "1.00 X_a ")] {
             let fresh = std::thread::scope(|s| s.spawn(|| cells(&single_table(&inp, id).unwrap())).join().unwrap());
             let cached = std::thread::scope(|s| {
@@ -521,8 +525,7 @@ mod tests {
     fn the_objective_is_the_direct_solve_s() {
         let _grid = GRID_STATE.lock().unwrap_or_else(|e| e.into_inner());
         use crate::linear::{DIRECT_FRF, GRID_DIVISOR};
-        let base = Inputs::identified(crate::thesis::Thesis::embedded().unwrap()).unwrap();
-        let inp = base.calibrated(&Calibration::committed().unwrap().x);
+        let inp = committed_inputs();
         let previous = GRID_DIVISOR.load(Ordering::Relaxed);
         for divisor in [8, 1] {
             GRID_DIVISOR.store(divisor, Ordering::Relaxed);
