@@ -352,18 +352,66 @@ impl<'a> Operating<'a> {
     }
     /// [`Operating::at`] for several (speed km/h, road class) cases of one vehicle.
     pub fn cases(&self, p: &RideParams, s: &SeatLinear, cases: &[(f64, &str)], sensors: &[(&str, Weighting)]) -> Result<Vec<Vec<(f64, f64)>>, String> {
-        let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
-        let names: Vec<&str> = sensors.iter().map(|s| s.0).collect();
-        let modal = super::linear::SensorModes::of(&veh, &names)?;
-        cases
-            .iter()
-            .map(|(speed_kmh, class)| {
-                let v = speed_kmh / 3.6;
-                let tr = Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed: v };
-                tr.iso_by(&modal, sensors, &self.road_psd(class, v)?, OPERATING_BAND.0, OPERATING_BAND.1)
-            })
-            .collect()
+        let key = |speed_kmh: f64, class: &str| CaseKey::new(self, p, s, speed_kmh, class, sensors);
+        let mut out: Vec<Option<Vec<(f64, f64)>>> = cases.iter().map(|(v, c)| CASES.with_borrow(|m| m.get(&key(*v, c)))).collect();
+        if out.iter().any(Option::is_none) {
+            let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
+            let names: Vec<&str> = sensors.iter().map(|s| s.0).collect();
+            let modal = super::linear::SensorModes::of(&veh, &names)?;
+            let missing: Vec<(usize, &(f64, &str))> = cases.iter().enumerate().filter(|(i, _)| out[*i].is_none()).collect();
+            let travels: Vec<Travel> = missing.iter().map(|(_, (speed_kmh, _))| Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed: speed_kmh / 3.6 }).collect();
+            let psds = missing.iter().map(|(_, (speed_kmh, class))| self.road_psd(class, speed_kmh / 3.6)).collect::<Result<Vec<_>, _>>()?;
+            let with: Vec<(&Travel, &dyn Fn(f64) -> f64)> = travels.iter().zip(&psds).map(|(t, p)| (t, p as &dyn Fn(f64) -> f64)).collect();
+            let figures = Travel::iso_cases(&with, &modal, sensors, OPERATING_BAND.0, OPERATING_BAND.1)?;
+            for ((i, (speed_kmh, class)), r) in missing.into_iter().zip(figures) {
+                CASES.with_borrow_mut(|m| m.put(key(*speed_kmh, class), r.clone()));
+                out[i] = Some(r);
+            }
+        }
+        Ok(out.into_iter().flatten().collect())
     }
+}
+
+/// Everything a floor case's figures are computed from, bit for bit: the vehicle's parameters,
+/// the road, the sensors and the resolution. Table 5-1's 10 km/h class C case is the nominal row of Tables
+/// 5-2, 5-3, 5-5 and 5-6, and the calibration evaluates them together tens of thousands of times.
+#[derive(PartialEq)]
+struct CaseKey {
+    bits: Vec<u64>,
+    class: String,
+    sensors: Vec<(String, &'static str)>,
+    classes: RoadClasses,
+}
+
+impl CaseKey {
+    fn new(op: &Operating, p: &RideParams, s: &SeatLinear, speed_kmh: f64, class: &str, sensors: &[(&str, Weighting)]) -> Self {
+        let mut bits: Vec<u64> = RideParams::ACCESSORS.iter().map(|(_, get, _)| get(p).to_bits()).collect();
+        bits.extend([s.m_s, s.m_h, s.k_s.unwrap_or(f64::NAN), s.c_s, s.k_h, s.c_h, op.road, speed_kmh].map(f64::to_bits));
+        // The resolution and the FRF path the figures were computed with.
+        bits.extend([s.k_s.is_some() as u64, super::linear::grid(1 << 20) as u64, super::linear::DIRECT_FRF.load(std::sync::atomic::Ordering::Relaxed) as u64]);
+        CaseKey { bits, class: class.into(), sensors: sensors.iter().map(|(n, w)| (n.to_string(), w.name())).collect(), classes: op.classes }
+    }
+}
+
+/// The last floor cases computed on this thread (a handful: one evaluation's repeats).
+#[derive(Default)]
+struct CaseCache(std::collections::VecDeque<(CaseKey, Vec<(f64, f64)>)>);
+
+impl CaseCache {
+    const SIZE: usize = 16;
+    fn get(&self, k: &CaseKey) -> Option<Vec<(f64, f64)>> {
+        self.0.iter().find(|(key, _)| key == k).map(|(_, v)| v.clone())
+    }
+    fn put(&mut self, k: CaseKey, v: Vec<(f64, f64)>) {
+        if self.0.len() == Self::SIZE {
+            self.0.pop_front();
+        }
+        self.0.push_back((k, v));
+    }
+}
+
+thread_local! {
+    static CASES: std::cell::RefCell<CaseCache> = Default::default();
 }
 
 fn rows_a_aw(label: &str, thesis: &(Vec<f64>, Vec<f64>), ours: &[(f64, f64)], axes: &[Axis]) -> Vec<Row> {
@@ -506,7 +554,8 @@ pub fn sensitivity(inp: &Inputs) -> Result<Vec<Table>, String> {
 }
 
 /// Tables 5-2..5-8; `all = false` leaves out 5-4 and 5-8 (not in the rms target; the calibration adds 5-4 on its own), for the calibration's inner loop.
-/// `only`: compute that table alone (the calibration's per-table fits).
+/// `only`: compute that table alone (the calibration's objective and per-table fits), without
+/// Table 5-4's cross-check note through the seat FMU's equations (half its cost).
 pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result<Vec<Table>, String> {
     let want = |id: &str| only.is_none_or(|o| o == id);
     let th = &inp.thesis;
@@ -579,7 +628,10 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
         rows.extend(rows_a_aw(&key, &th.a_aw(&["sensitivity", "seat", &key])?, &ours, &[Axis::Vertical]));
         // Cross-check through the seat FMU's own linear model (fmu_seat::linear, the FMU's
         // equations without friction and stops): occupant PSD = |T_h|^2 x floor PSD of the
-        // coupled vehicle.
+        // coupled vehicle. A note of the report: the calibration (`only`) does not read it.
+        if only.is_some() {
+            continue;
+        }
         let mut fp = sp.clone();
         fp.configuration = if nums.len() >= 2 { 2 } else { 0 };
         (fp.m_s, fp.m_h, fp.k_h, fp.c_h) = (s.m_s, s.m_h, s.k_h, s.c_h);
@@ -605,7 +657,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
         title: format!("Suspension seats (f_ns, zeta_s by Eqs 5.4-5.5), occupant vertical at the seat interface, {}", common.replace("operator-station floor, ", "")),
         target: false,
         rows,
-        notes: vec![format!("Seat suspension k_s, c_s from f_ns, zeta_s by the seat FMU's Eqs 5.4-5.5 (fmu_seat::params) on its m_h = {} kg, m_s = {} kg; cushion on every row: the \"softer cushion\" the text names for this table, Table 4-1's k_h = {k_soft:.0} N/m (3.2 Hz with the vehicle's occupant), at the vehicle cushion's damping ratio zeta_h = {zeta_h:.3}. The ride validation (Tables 4-2..4-5) and the floor tables keep the stiffer vehicle cushion of the z_h = 6.1 Hz mode (f_h calibrated): the two cushions are the thesis's resolution of its own Table 4-1 / Table 4-2 contradiction (fmu-ride MODAL.md).", sp.m_h, sp.m_s), format!("Cross-check through the seat FMU's equations: the occupant a from fmu_seat::linear::transmissibility (the Seat FMU's model without friction and end stops) times the floor PSD of the coupled vehicle, against the table's a: {}.", seat_check.join("; "))],
+        notes: [format!("Seat suspension k_s, c_s from f_ns, zeta_s by the seat FMU's Eqs 5.4-5.5 (fmu_seat::params) on its m_h = {} kg, m_s = {} kg; cushion on every row: the \"softer cushion\" the text names for this table, Table 4-1's k_h = {k_soft:.0} N/m (3.2 Hz with the vehicle's occupant), at the vehicle cushion's damping ratio zeta_h = {zeta_h:.3}. The ride validation (Tables 4-2..4-5) and the floor tables keep the stiffer vehicle cushion of the z_h = 6.1 Hz mode (f_h calibrated): the two cushions are the thesis's resolution of its own Table 4-1 / Table 4-2 contradiction (fmu-ride MODAL.md).", sp.m_h, sp.m_s)].into_iter().chain((!seat_check.is_empty()).then(|| format!("Cross-check through the seat FMU's equations: the occupant a from fmu_seat::linear::transmissibility (the Seat FMU's model without friction and end stops) times the floor PSD of the coupled vehicle, against the table's a: {}.", seat_check.join("; ")))).collect(),
     });
 
     }
