@@ -1,7 +1,7 @@
 //! Every shipped scenario (harness/scenarios/*.toml) exports to SSP 1.0, and the package, read
 //! back, runs to the scenario's own result bit for bit: built-in terrain and analytic sources
 //! become Terrain.fmu and Signal.fmu components, which step after their consumers as built-in
-//! sources are read at the step's start.
+//! sources are read at the step's start. Each runs for at most [`STOP`].
 
 mod common;
 use common::*;
@@ -42,7 +42,13 @@ fn deviations(name: &str, ours: &cosim::record::Recording, theirs: &cosim::recor
     out
 }
 
-/// Runs each shipped scenario, whole, and its exported package, with or without input
+/// Long enough for every scenario's events: the obstacles (10 s) and the compaction start (14 s)
+/// run whole, compaction-passes.toml its first reversal (t = 12 s: table breakpoint, pass counter)
+/// and two passes. An ordering defect shows from the first steps (it was 14% of a peak); running
+/// compaction-passes.toml's whole 120 s cost 2.4 M coupled steps with every step recorded.
+const STOP: f64 = 24.0;
+
+/// Runs each shipped scenario, up to [`STOP`], and its exported package, with or without input
 /// extrapolation; returns the deviations per scenario.
 fn compare_all(extrapolate: bool) -> Vec<(String, Vec<(String, f64)>)> {
     let _py = python_runtime();
@@ -60,6 +66,7 @@ fn compare_all(extrapolate: bool) -> Vec<(String, Vec<(String, f64)>)> {
             sys.output.evaluate.clear();
             // SSP has no recording interval: every step on both sides.
             sys.output.every = None;
+            sys.experiment.stop = sys.experiment.stop.min(STOP);
             sys.experiment.extrapolate_inputs = extrapolate;
             let ours = cosim::run::run(&sys, None, false, false).unwrap_or_else(|e| panic!("{name}: {e}")).recording;
             let ssp = scratch().join(format!("scenario-{name}.ssp"));
