@@ -238,6 +238,31 @@ fn a_supplier_seat_swapped_in_by_configuration_matches_ours_and_follows_its_phys
         catalogue.k_s.unwrap().1
     );
 
+    // The swapped vehicle exports to SSP like any other, and libcosim runs it (the pythonfmu seat
+    // inside libcosim's process) to the harness's Jacobi result; 20 s keep the Python seat quick.
+    // libcosim runs in its own process while this one runs the comparisons below.
+    let catalogue_vehicle = vehicle(&supplier, &catalogue_text, &SUPPLIER);
+    let path = dir.path().join("catalogue.toml");
+    std::fs::write(&path, &catalogue_vehicle).unwrap();
+    let mut system = System::load(&path).unwrap();
+    system.experiment.stop = 20.0;
+    system.experiment.algorithm = cosim::system::Algorithm::Jacobi;
+    let ssp = dir.path().join("catalogue.ssp");
+    cosim::ssp::export(&system, &fmu_path("Terrain"), &ssp).unwrap_or_else(|e| panic!("export-ssp: {e}"));
+    let names = [FLOOR_V.to_string(), format!("seat.{}", SUPPLIER.accel), format!("seat.{}", SUPPLIER.force)];
+    let csv = dir.path().join("libcosim.csv");
+    let mut libcosim = Command::new(python_tool("python"))
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("python/run_libcosim.py"))
+        .arg(&ssp)
+        .args([format!("{STEP:?}"), "20.0".into()])
+        .arg(&csv)
+        .args(&names)
+        // To a file: a full pipe would stall libcosim until this process reads it.
+        .stdout(std::fs::File::create(dir.path().join("libcosim.log")).unwrap())
+        .stderr(std::process::Stdio::from(std::fs::File::create(dir.path().join("libcosim.err")).unwrap()))
+        .spawn()
+        .unwrap();
+
     let mut predictions = Vec::new();
     for (configuration, suspended) in [(1, 1), (0, 0)] {
         // Suspension by k_s, c_s (configuration 1), and cushion only.
@@ -252,7 +277,7 @@ fn a_supplier_seat_swapped_in_by_configuration_matches_ours_and_follows_its_phys
         predictions.push((format!("ours, configuration {configuration}"), energies(&ours, &model)));
         predictions.push((format!("supplier, suspended = {suspended}"), energies(&theirs, &model)));
     }
-    let other = run(dir.path(), "catalogue", &vehicle(&supplier, &catalogue_text, &SUPPLIER), &SUPPLIER);
+    let other = run(dir.path(), "catalogue", &catalogue_vehicle, &SUPPLIER);
     predictions.push(("supplier, catalogue parameters".into(), energies(&other, &catalogue)));
 
     // Every run's operator acceleration is what the transfer function makes of its floor motion.
@@ -270,26 +295,10 @@ fn a_supplier_seat_swapped_in_by_configuration_matches_ours_and_follows_its_phys
     assert!((simulated / predicted - 1.0).abs() < 0.01, "change of the rms: simulated x{simulated}, predicted x{predicted}");
     assert!((simulated - 1.0).abs() > 0.1, "the parameter sets should differ materially: x{simulated}");
 
-    // The swapped vehicle exports to SSP like any other, and libcosim runs it (the pythonfmu seat
-    // inside libcosim's process) to the harness's Jacobi result; 20 s keep the Python seat quick.
-    let path = dir.path().join("catalogue.toml");
-    let mut system = System::load(&path).unwrap();
-    system.experiment.stop = 20.0;
-    system.experiment.algorithm = cosim::system::Algorithm::Jacobi;
-    let ssp = dir.path().join("catalogue.ssp");
-    cosim::ssp::export(&system, &fmu_path("Terrain"), &ssp).unwrap_or_else(|e| panic!("export-ssp: {e}"));
-    let names = [FLOOR_V.to_string(), format!("seat.{}", SUPPLIER.accel), format!("seat.{}", SUPPLIER.force)];
-    let csv = dir.path().join("libcosim.csv");
-    let o = Command::new(python_tool("python"))
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("python/run_libcosim.py"))
-        .arg(&ssp)
-        .args([format!("{STEP:?}"), "20.0".into()])
-        .arg(&csv)
-        .args(&names)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "run_libcosim.py failed:\n{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
     let ours = cosim::run::run(&system, None, false, false).unwrap_or_else(|e| panic!("harness: {e}"));
+    let status = libcosim.wait().unwrap();
+    let log = |name: &str| std::fs::read_to_string(dir.path().join(name)).unwrap_or_default();
+    assert!(status.success(), "run_libcosim.py failed:\n{}{}", log("libcosim.log"), log("libcosim.err"));
     let text = std::fs::read_to_string(&csv).unwrap();
     let rows: Vec<Vec<f64>> = text.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
     for (j, name) in names.iter().enumerate() {
