@@ -121,6 +121,11 @@ struct Frame {
     p: usize,
     x0: f64,
     y0: f64,
+    /// 7-DOF sub-body (no fore-aft DOF): its mounts, stiff fore-aft, carry it with the body, so a
+    /// point at height Y above its c.g. moves fore-aft by (mount plane height on the body) phi_b
+    /// + (h_m + Y) phi_sub, the rigid limit of the 12-DOF shear mounts. (phi_b index, mount plane
+    /// height above the body c.g., sub-body c.g. above its mounts h_m.)
+    carried: Option<(usize, f64, f64)>,
 }
 
 /// A linear second-order model with named coordinates.
@@ -167,7 +172,13 @@ impl LinearModel {
                 if let Some(ix) = f.x {
                     r[ix] += 1.0;
                 }
-                r[f.p] += y + f.y0;
+                match f.carried {
+                    Some((pb, plane, hm)) => {
+                        r[pb] += plane;
+                        r[f.p] += y + hm;
+                    }
+                    None => r[f.p] += y + f.y0,
+                }
             }
         }
         r
@@ -267,7 +278,7 @@ impl LinearModel {
                 let y_star = (p.m_c * yc + p.m_e * ye) / ms;
                 let sq = |x: f64, y: f64| (x - x_star).powi(2) + (y - y_star).powi(2);
                 let i_star = p.i_b + p.m_b * sq(0.0, 0.0) + p.i_c + p.m_c * sq(xc, yc) + p.i_e + p.m_e * sq(xe, ye);
-                let fr = |x0: f64, y0: f64| Frame { x: None, z: 0, p: 1, x0: x0 - x_star, y0: y0 - y_star };
+                let fr = |x0: f64, y0: f64| Frame { x: None, z: 0, p: 1, x0: x0 - x_star, y0: y0 - y_star, carried: None };
                 let frames = [fr(0.0, 0.0), fr(xe, ye), fr(xc, yc)];
                 let mut m = Self::empty(variant, vec![Coord::Zb, Coord::Pb], frames, floor_point);
                 m.m[(0, 0)] = ms;
@@ -278,7 +289,7 @@ impl LinearModel {
             Variant::Dof7 | Variant::Dof12 => {
                 let x12 = variant == Variant::Dof12;
                 let mut coords = Vec::new();
-                let mut frames = [Frame { x: None, z: 0, p: 0, x0: 0.0, y0: 0.0 }; 3];
+                let mut frames = [Frame { x: None, z: 0, p: 0, x0: 0.0, y0: 0.0, carried: None }; 3];
                 for (b, (cx, cz, cp)) in [(Coord::Xb, Coord::Zb, Coord::Pb), (Coord::Xe, Coord::Ze, Coord::Pe), (Coord::Xc, Coord::Zc, Coord::Pc)].into_iter().enumerate() {
                     let ix = x12.then(|| {
                         coords.push(cx);
@@ -286,7 +297,13 @@ impl LinearModel {
                     });
                     coords.push(cz);
                     coords.push(cp);
-                    frames[b] = Frame { x: ix, z: coords.len() - 2, p: coords.len() - 1, x0: 0.0, y0: 0.0 };
+                    // The body pitch is coordinate 1 (z_b, phi_b first) in the 7-DOF model.
+                    let carried = match b {
+                        1 if !x12 => Some((1, ye - p.h_em, p.h_em)),
+                        2 if !x12 => Some((1, yc - p.h_cm, p.h_cm)),
+                        _ => None,
+                    };
+                    frames[b] = Frame { x: ix, z: coords.len() - 2, p: coords.len() - 1, x0: 0.0, y0: 0.0, carried };
                 }
                 let mut m = Self::empty(variant, coords, frames, floor_point);
                 for (b, (mass, inertia)) in [(p.m_b, p.i_b), (p.m_e, p.i_e), (p.m_c, p.i_c)].into_iter().enumerate() {

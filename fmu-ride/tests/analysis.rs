@@ -120,6 +120,13 @@ fn thesis_sensors_are_rigid_body_points_of_the_layout() {
         if v == Variant::Dof7 {
             // The 7-DOF model has no fore-aft coordinates: its fore-aft cells come from pitch alone.
             assert_eq!(row(&veh, "body.x").amax(), 0.0);
+            // Its cab rides on mounts stiff fore-aft (Eq 2.5 has no x): the mount plane, h_c -
+            // h_cm above the body c.g., follows the body pitch and the cab pivots about it (the
+            // 12-DOF mount plane's motion in the limit of rigid shear mounts); the engine alike.
+            let pe = row(&veh, "engine.phi");
+            assert!((row(&veh, "cab.x") - ((p.h_c - p.h_cm) * &pb + p.h_cm * &pc)).amax() < 1e-12);
+            assert!((row(&veh, "engine.x") - ((p.h_e - p.h_em) * &pb + p.h_em * &pe)).amax() < 1e-12);
+            assert!((row(&veh, "floor.x") - (p.h_c - p.h_cm) * &pb).amax() < 1e-12, "the floor is the mount plane");
         }
     }
 }
