@@ -110,17 +110,33 @@ pub fn welch_psd(x: &[f64], fs: f64, nperseg: usize, overlap: f64) -> Result<Psd
         segments += 1;
         start += step;
     }
-    // One-sided density: |X|^2 / (fs sum w^2), doubled except at DC and (even N) Nyquist.
-    let scale = 1.0 / (fs * w2 * segments as f64);
-    let s = acc
-        .iter()
+    Ok(Psd { df: fs / nperseg as f64, s: one_sided(&acc, nperseg, 1.0 / (fs * w2 * segments as f64)), segments })
+}
+
+/// One-sided density from summed |X_k|^2 of `n`-point DFTs: times `scale` (1 / (fs sum w^2
+/// segments)), doubled except at DC and (even n) Nyquist.
+fn one_sided(acc: &[f64], n: usize, scale: f64) -> Vec<f64> {
+    acc.iter()
         .enumerate()
         .map(|(k, a)| {
-            let one_sided = if k == 0 || (nperseg.is_multiple_of(2) && k == nperseg / 2) { 1.0 } else { 2.0 };
+            let one_sided = if k == 0 || (n.is_multiple_of(2) && k == n / 2) { 1.0 } else { 2.0 };
             a * scale * one_sided
         })
-        .collect();
-    Ok(Psd { df: fs / nperseg as f64, s, segments })
+        .collect()
+}
+
+/// The PSD of one whole period of a periodic record (rectangular window, mean removed): each
+/// harmonic of the period falls on its own bin, so a band's mean square is exact, free of the
+/// leakage and the statistics of a Welch estimate.
+pub fn periodogram(x: &[f64], fs: f64) -> Result<Psd> {
+    check_fs(fs)?;
+    check_signal("x", x, 4)?;
+    let n = x.len();
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let mut buf: Vec<Complex<f64>> = x.iter().map(|v| Complex::new(v - mean, 0.0)).collect();
+    FftPlanner::<f64>::new().plan_fft_forward(n).process(&mut buf);
+    let acc: Vec<f64> = buf[..n / 2 + 1].iter().map(|b| b.norm_sqr()).collect();
+    Ok(Psd { df: fs / n as f64, s: one_sided(&acc, n, 1.0 / (fs * n as f64)), segments: 1 })
 }
 
 /// Transfer-function magnitude |H1(f)| = |S_xy| / S_xx from `x` (input) to `y` (output), Welch

@@ -150,3 +150,20 @@ fn evaluate_axis_on_two_tones() {
     assert!(evaluate_axis(&x[..1000], fs, Weighting::Wk, &Config::thesis()).is_err());
     assert!(evaluate_axis(&x, 256.0, Weighting::Wk, &Config::thesis()).unwrap().time_domain.is_none());
 }
+
+/// One period of a sum of harmonics: each harmonic's power A^2/2 sits in its own bin, exactly,
+/// and two harmonics one bin apart are told apart (a Hann-windowed Welch estimate smears them).
+#[test]
+fn periodogram_of_one_period_gives_each_harmonic_its_power() {
+    let (fs, n) = (100.0, 3600);
+    let df = fs / n as f64;
+    let x: Vec<f64> = (0..n).map(|i| 0.3 + sine(1.5, 40.0 * df, fs, n)[i] + sine(0.5, 41.0 * df, fs, n)[i]).collect();
+    let psd = evaluation::psd::periodogram(&x, fs).unwrap();
+    assert_eq!(psd.df, df);
+    let bin = |k: f64| psd.mean_square_between((k - 0.5) * df, (k + 0.5) * df).unwrap();
+    assert!((bin(40.0) / (1.5 * 1.5 / 2.0) - 1.0).abs() < 1e-12, "{}", bin(40.0));
+    assert!((bin(41.0) / (0.5 * 0.5 / 2.0) - 1.0).abs() < 1e-12, "{}", bin(41.0));
+    // The mean is removed; nothing else carries power.
+    let total = psd.mean_square_between(0.0, fs / 2.0).unwrap();
+    assert!((total - (1.5f64.powi(2) + 0.5f64.powi(2)) / 2.0).abs() < 1e-12, "{total}");
+}

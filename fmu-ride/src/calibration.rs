@@ -17,7 +17,7 @@ use std::fmt::Write as _;
 
 /// The calibrated unknowns, in the order of the vector in `data/calibration.toml`. One set serves
 /// both machines (same operator station, mounts, seat and instrumentation, Table 4-1, section 3.2).
-pub const UNKNOWNS: [Unknown; 22] = [
+pub const UNKNOWNS: [Unknown; 21] = [
     Unknown { name: "zeta_cab", lo: 0.02, hi: 0.30, why: "cab mount damping ratio (z and x): rubber 0.02-0.1, hydro/viscous mounts up to 0.3" },
     Unknown { name: "zeta_eng", lo: 0.02, hi: 0.30, why: "engine mount damping ratio (z and x), as the cab's" },
     Unknown { name: "f_h", lo: 3.0, hi: 7.0, why: "uncoupled cushion frequency, Hz (section 5.2.3: unsuspended cushions 3-7 Hz)" },
@@ -33,8 +33,7 @@ pub const UNKNOWNS: [Unknown; 22] = [
     Unknown { name: "hm_c", lo: 0.0, hi: 0.8, why: "cab mount plane above the body c.g., m (mounts on top of the rear frame)" },
     Unknown { name: "body_x", lo: -0.3, hi: 1.0, why: "body IMU ahead of the body c.g., m (section 3.2.3: on the rear frame close to the c.g., 'close to hitch', i.e. towards the articulation)" },
     Unknown { name: "body_z", lo: -0.3, hi: 0.8, why: "body IMU above the body c.g., m (on the rear frame)" },
-    Unknown { name: "platform_x", lo: -0.6, hi: 0.6, why: "platform IMU ahead of the cab c.g., m (on the platform floor near the seat, 'close to cab c.g.')" },
-    Unknown { name: "platform_z", lo: -1.2, hi: 0.3, why: "platform IMU above the cab c.g., m (on the floor: about -h_cm)" },
+    Unknown { name: "platform_x", lo: -0.6, hi: 0.6, why: "platform IMU ahead of the cab c.g., m (section 3.2.3: on the platform floor near the operator seat, 'close to cab c.g.'; its height is the floor's, -h_cm)" },
     Unknown { name: "pad_height", lo: 0.3, hi: 0.7, why: "seat-pad accelerometer above the floor at the seat point, m (seated operator, cushion top)" },
     Unknown { name: "road", lo: 0.5, hi: 2.0, why: "road class level over its geometric mean (a class spans x0.5..x2; the two-slope classes of Eq 1.9), Tables 5-1..5-6" },
     Unknown { name: "track4", lo: 0.5, hi: 2.0, why: "4cyl track level over the identified spectrum, at the slope's pivot (Figure 4-1: the machines' spectra differ below 0.4 cycle/m)" },
@@ -104,7 +103,10 @@ impl SensorLayout {
 
 pub fn sensor_layout(x: &[f64]) -> SensorLayout {
     let v = |n: &str| value(x, n);
-    SensorLayout { body: (v("body_x"), v("body_z")), platform: (v("platform_x"), v("platform_z")), pad_height: v("pad_height") }
+    // One platform IMU for every table (section 3.2.3: "on the platform floor near the operator
+    // seat"; section 5.2.1 reads "the cab near the operator seat"): on the floor, so its height is
+    // the floor's, h_cm below the cab c.g.; only its fore-aft place is unknown.
+    SensorLayout { body: (v("body_x"), v("body_z")), platform: (v("platform_x"), -v("h_cm")), pad_height: v("pad_height") }
 }
 
 /// The excitation behind the thesis's tables, which it prints only in part.

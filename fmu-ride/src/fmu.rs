@@ -42,6 +42,11 @@ const POINTS: [(&str, &str); 19] = [
     ("thesis.x_c", "sensor.platform.x"),
     ("thesis.x_h", "sensor.pad.x"),
 ];
+/// The FMU output prefix (`<prefix>.d/.v/.a`) of a reported point.
+pub fn output_prefix(sensor: &str) -> Option<&'static str> {
+    POINTS.iter().find(|p| p.0 == sensor).map(|p| p.1)
+}
+
 /// Outputs: d, v, a per point, then drum_mount.force. Index = 3 * point + {0, 1, 2}.
 pub const NOUT: usize = 3 * POINTS.len() + 1;
 pub const OUT_DRUM_FORCE: usize = 3 * POINTS.len();

@@ -53,7 +53,6 @@ pub fn identified_point(base: &Inputs) -> Vec<f64> {
                 "body_x" => l.body.0,
                 "body_z" => l.body.1,
                 "platform_x" => l.platform.0,
-                "platform_z" => l.platform.1,
                 "pad_height" => l.pad_height,
                 "zeta_x" | "road" | "track4" | "track6" => 1.0,
                 "track_n2" => base.excitation.track_n2,

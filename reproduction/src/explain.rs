@@ -25,7 +25,7 @@ pub const PROBE_CELLS: [&str; 7] = ["5-1 fore-aft a", "5-1 vertical a", "5-1 pit
 
 fn cells(inp: &Inputs, p: &RideParams, s: &SeatLinear) -> Result<[f64; 7], String> {
     let op = Operating::of(inp);
-    let floor = op.floor(p, s, 10.0, "C")?;
+    let floor = op.platform(p, s, 10.0, "C")?;
     let seat = op.at(p, s, 10.0, "C", &[("seat.z", Weighting::Wk)])?;
     let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
     let th = &inp.thesis;

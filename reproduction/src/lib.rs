@@ -10,6 +10,7 @@
 //! - [`cross_check`], the transit tables co-simulated through Ride.fmu and Seat.fmu
 //! - [`figures`], PNGs
 //! - [`report`], REPRODUCTION.md
+//! - [`scenarios`], the tables' set-ups as harness scenarios
 //! - [`calibrate`], the joint calibration of the omitted parameters (`--calibrate`)
 //! - [`user_calibration`], a user's own machine fitted to their measurements (`harness calibrate`)
 
@@ -20,6 +21,7 @@ pub mod explain;
 pub mod figures;
 pub mod linear;
 pub mod report;
+pub mod scenarios;
 pub mod tables;
 pub mod thesis;
 pub mod user_calibration;
@@ -200,7 +202,12 @@ pub fn calibrate(quick: bool, out: Option<&Path>) -> Result<String, String> {
             }
         }
     }
-    Ok(format!("{summary}\nwrote {}{}\nThe FMUs and the harness embed it: `bash scripts/reproduce.sh` rebuilds them and reproduces with it; `cargo run --release -p fmu-ride --bin identify-ride -- --report-only` refreshes fmu-ride/MODAL.md.", file.display(), rewritten.iter().map(|p| format!("\nwrote the adopted cushion into {p}")).collect::<String>()))
+    for (name, text) in scenarios::table_scenarios(&fit.inputs)? {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        rewritten.push(path.display().to_string());
+    }
+    Ok(format!("{summary}\nwrote {}{}\nThe FMUs and the harness embed it: `bash scripts/reproduce.sh` rebuilds them and reproduces with it; `cargo run --release -p fmu-ride --bin identify-ride -- --report-only` refreshes fmu-ride/MODAL.md.", file.display(), rewritten.iter().map(|p| format!("\nwrote the adopted excitation and cushion into {p}")).collect::<String>()))
 }
 
 /// The shipped scenarios' copy of the adopted vehicle cushion (Seat.fmu's `k_h`, `c_h` and the

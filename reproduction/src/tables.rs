@@ -81,9 +81,10 @@ impl Table {
     }
 }
 
-/// Sensors of the operator-station floor (Tables 5-1..5-8): fore-aft, vertical at the seat
-/// point, and the station's pitch, with the weightings of section 5.2.1 (Wd, Wk, We).
-pub const FLOOR: [(&str, Weighting); 3] = [("floor.x", Weighting::Wd), ("floor.z", Weighting::Wk), ("cab.phi", Weighting::We)];
+/// The operator-station sensors of Tables 5-1..5-8, with the weightings of section 5.2.1 (Wd, Wk,
+/// We): "the cab near the operator seat" is the platform IMU of Tables 4-4/4-5 (section 3.2.3: on
+/// the platform floor near the seat), read where the layout puts it, and the station's pitch.
+pub const PLATFORM: [(&str, Weighting); 3] = [("thesis.x_c", Weighting::Wd), ("thesis.z_c", Weighting::Wk), ("cab.phi", Weighting::We)];
 /// Band of Eq 5.1 for the operating tables (section 5.2.1) and of Tables 4-4/4-5.
 pub const OPERATING_BAND: (f64, f64) = (0.5, 80.0);
 pub const TRANSIT_BAND: (f64, f64) = (0.5, 20.0);
@@ -138,11 +139,16 @@ impl Inputs {
     /// so the level keeps its meaning (and its bounds) while the slope moves.
     pub fn track_psd(&self, m: Machine, speed: f64) -> Result<impl Fn(f64) -> f64 + use<>, String> {
         let th = &self.thesis;
-        let (s0, n1, n2) = (th.f64(&["track", "S_g_omega_0"])?, th.f64(&["track", "N1"])?, th.f64(&["track", "N2"])?);
+        let (s0, n1) = (th.f64(&["track", "S_g_omega_0"])?, th.f64(&["track", "N1"])?);
+        Ok(fmu_ride::analysis::track_psd(s0 * self.track_level(m)?, n1, self.excitation.track_n2, speed))
+    }
+    /// The track's level over the identified S_g(Omega_0) for machine `m`: its calibrated level
+    /// at the pivot, carried to Omega_0 along the calibrated slope.
+    pub fn track_level(&self, m: Machine) -> Result<f64, String> {
+        let th = &self.thesis;
         let omega0 = 1.0 / (2.0 * std::f64::consts::PI);
         let e = &self.excitation;
-        let level = e.track[(m == Machine::SixCyl) as usize] * (track_pivot(th)? / omega0).powf(e.track_n2 - n2);
-        Ok(fmu_ride::analysis::track_psd(s0 * level, n1, e.track_n2, speed))
+        Ok(e.track[(m == Machine::SixCyl) as usize] * (track_pivot(th)? / omega0).powf(e.track_n2 - th.f64(&["track", "N2"])?))
     }
     pub fn machine(&self, m: Machine) -> (&RideParams, &SeatLinear) {
         match m {
@@ -331,21 +337,24 @@ pub struct Operating<'a> {
     /// Level factor on every class's geometric-mean PSD (the calibrated `road`).
     pub road: f64,
     pub classes: RoadClasses,
+    /// Where the platform IMU sits (the one of Tables 4-4/4-5).
+    pub layout: SensorLayout,
 }
 
 impl<'a> Operating<'a> {
     /// The adopted road for these inputs.
     pub fn of(inp: &'a Inputs) -> Self {
-        Operating { th: &inp.thesis, road: inp.excitation.road, classes: RoadClasses::TwoSlope }
+        Operating { th: &inp.thesis, road: inp.excitation.road, classes: RoadClasses::TwoSlope, layout: inp.layout }
     }
     /// Temporal PSD (per Hz) of road class `class` at `v` m/s.
     pub fn road_psd(&self, class: &str, v: f64) -> Result<impl Fn(f64) -> f64 + use<>, String> {
         let (spec, road) = (self.classes.spectrum(class)?, self.road);
         Ok(move |f: f64| road * spec.temporal_density_hz(f, v))
     }
-    /// a and a_w on the floor axes for a vehicle at `speed_kmh` on road class `class`.
-    pub fn floor(&self, p: &RideParams, s: &SeatLinear, speed_kmh: f64, class: &str) -> Result<Vec<(f64, f64)>, String> {
-        self.at(p, s, speed_kmh, class, &FLOOR)
+    /// a and a_w of the platform IMU (fore-aft, vertical) and the station's pitch for a vehicle
+    /// at `speed_kmh` on road class `class`.
+    pub fn platform(&self, p: &RideParams, s: &SeatLinear, speed_kmh: f64, class: &str) -> Result<Vec<(f64, f64)>, String> {
+        self.at(p, s, speed_kmh, class, &PLATFORM)
     }
     pub fn at(&self, p: &RideParams, s: &SeatLinear, speed_kmh: f64, class: &str, sensors: &[(&str, Weighting)]) -> Result<Vec<(f64, f64)>, String> {
         Ok(self.cases(p, s, &[(speed_kmh, class)], sensors)?.remove(0))
@@ -355,7 +364,7 @@ impl<'a> Operating<'a> {
         let key = |speed_kmh: f64, class: &str| CaseKey::new(self, p, s, speed_kmh, class, sensors);
         let mut out: Vec<Option<Vec<(f64, f64)>>> = cases.iter().map(|(v, c)| CASES.with_borrow(|m| m.get(&key(*v, c)))).collect();
         if out.iter().any(Option::is_none) {
-            let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?;
+            let veh = Vehicle::assemble(p, Variant::Dof12, Some(s))?.with_sensor_layout(&self.layout);
             let names: Vec<&str> = sensors.iter().map(|s| s.0).collect();
             let modal = super::linear::SensorModes::of(&veh, &names)?;
             for ((speed_kmh, class), o) in cases.iter().zip(&mut out).filter(|(_, o)| o.is_none()) {
@@ -385,6 +394,8 @@ impl CaseKey {
     fn new(op: &Operating, p: &RideParams, s: &SeatLinear, speed_kmh: f64, class: &str, sensors: &[(&str, Weighting)]) -> Self {
         let mut bits: Vec<u64> = RideParams::ACCESSORS.iter().map(|(_, get, _)| get(p).to_bits()).collect();
         bits.extend([s.m_s, s.m_h, s.k_s.unwrap_or(f64::NAN), s.c_s, s.k_h, s.c_h, op.road, speed_kmh].map(f64::to_bits));
+        let l = op.layout;
+        bits.extend([l.body.0, l.body.1, l.platform.0, l.platform.1, l.pad_height].map(f64::to_bits));
         // The resolution and the FRF path the figures were computed with.
         bits.extend([s.k_s.is_some() as u64, super::linear::grid(1 << 20) as u64, super::linear::DIRECT_FRF.load(std::sync::atomic::Ordering::Relaxed) as u64]);
         CaseKey { bits, class: class.into(), sensors: sensors.iter().map(|(n, w)| (n.to_string(), w.name())).collect(), classes: op.classes }
@@ -446,7 +457,7 @@ fn operating_cells(inp: &Inputs, classes: RoadClasses, road: f64) -> Result<(Vec
         classes.sort();
         cases.extend(classes.into_iter().map(|c| (*speed, key, c.as_str())));
     }
-    let all = op.cases(&inp.p6, &inp.s6, &cases.iter().map(|(v, _, c)| (*v, *c)).collect::<Vec<_>>(), &FLOOR)?;
+    let all = op.cases(&inp.p6, &inp.s6, &cases.iter().map(|(v, _, c)| (*v, *c)).collect::<Vec<_>>(), &PLATFORM)?;
     for ((speed, key, class), ours) in cases.into_iter().zip(all) {
         let thesis = th.a_aw(&["operating", key, class])?;
         for (axis, (t, o)) in thesis.0.iter().zip(&ours).enumerate() {
@@ -579,7 +590,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
             let f = first_number(&key).ok_or_else(|| format!("drum_mounts key `{key}` has no factor"))?;
             scale(&mut p, &["k_d_z", "k_d_x", "c_d_z", "c_d_x"], f);
         }
-        rows.extend(rows_a_aw(&format!("{key} k_d/c_d"), &th.a_aw(&["sensitivity", "drum_mounts", &key])?, &op.floor(&p, seat, speed, class)?, &Axis::TABLE5));
+        rows.extend(rows_a_aw(&format!("{key} k_d/c_d"), &th.a_aw(&["sensitivity", "drum_mounts", &key])?, &op.platform(&p, seat, speed, class)?, &Axis::TABLE5));
     }
     out.push(Table { id: "5-2", title: format!("Drum mounts (k_d^x, k_d^z, c_d^x, c_d^z scaled together; 0.16 = pneumatic drum suspension k_d = k_t, c_d = c_t), {common}"), target: true, rows, notes: vec![] });
 
@@ -592,7 +603,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
         let mut p = base.clone();
         let f = first_number(&key).ok_or_else(|| format!("cab_mounts key `{key}` has no factor"))?;
         scale(&mut p, &["k_cf_z", "k_cr_z", "k_cf_x", "k_cr_x", "c_cf_z", "c_cr_z", "c_cf_x", "c_cr_x"], f);
-        rows.extend(rows_a_aw(&format!("{key} k_c/c_c"), &th.a_aw(&["sensitivity", "cab_mounts", &key])?, &op.floor(&p, seat, speed, class)?, &Axis::TABLE5));
+        rows.extend(rows_a_aw(&format!("{key} k_c/c_c"), &th.a_aw(&["sensitivity", "cab_mounts", &key])?, &op.platform(&p, seat, speed, class)?, &Axis::TABLE5));
     }
     out.push(Table { id: "5-3", title: format!("Operator-station mounts (k_cj^x, k_cj^z and damping scaled together), {common}"), target: true, rows, notes: vec![] });
 
@@ -668,7 +679,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
             p.k_a_z = n * p.k_t_z;
             p.c_a_z = 2.0 * identify::ZETA_AXLE * ((m2 - p.m_w) * p.k_a_z).sqrt();
         }
-        rows.extend(rows_a_aw(&key, &th.a_aw(&["sensitivity", "axle", &key])?, &op.floor(&p, seat, speed, class)?, &Axis::TABLE5));
+        rows.extend(rows_a_aw(&key, &th.a_aw(&["sensitivity", "axle", &key])?, &op.platform(&p, seat, speed, class)?, &Axis::TABLE5));
     }
     out.push(Table { id: "5-5", title: format!("Rear-axle suspension (k_a = n k_t, c_a by Eq 5.6 with zeta_a = {}), {common}", identify::ZETA_AXLE), target: true, rows, notes: vec![format!("Eq 5.6 with our static rear-axle load m_2 = {m2:.0} kg (from the statics of the model), m_w = {} kg.", base.m_w)] });
 
@@ -693,7 +704,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
         p.l_t *= f;
         let (la, ld) = star(&p);
         geo += &format!("| {key} | {:.3} | {:.3} | {:.3} |\n", (p.l_d + p.l_t) / wb, la / la0, ld / ld0);
-        rows.extend(rows_a_aw(&key, &th.a_aw(&["sensitivity", "axle_position", &key])?, &op.floor(&p, seat, speed, class)?, &Axis::TABLE5));
+        rows.extend(rows_a_aw(&key, &th.a_aw(&["sensitivity", "axle_position", &key])?, &op.platform(&p, seat, speed, class)?, &Axis::TABLE5));
     }
     out.push(Table {
         id: "5-6",
@@ -739,7 +750,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
         let (_, drum) = static_loads(&p, &s)?;
         let (la, ld) = star(&p);
         cfg += &format!("| {key} | {} | {:.0} | {} | {:.0} | {:.2} | {:.2} |\n", num(t, "m_tot")?, mass(&p, &s), num(t, "m_1")?, drum + m_d, la / la0, ld / ld0);
-        rows.extend(rows_a_aw(&format!("configuration {key}"), &th.a_aw(&["sensitivity", "configuration", &key])?, &op.floor(&p, &s, speed, class)?, &Axis::TABLE5));
+        rows.extend(rows_a_aw(&format!("configuration {key}"), &th.a_aw(&["sensitivity", "configuration", &key])?, &op.platform(&p, &s, speed, class)?, &Axis::TABLE5));
     }
     out.push(Table {
         id: "5-8",
