@@ -29,8 +29,7 @@ use std::f64::consts::PI;
 
 /// The seat's linear model (Eqs 2.7-2.10 with the linear seat suspension of Eq 2.9).
 /// `k_s = None` is the cushion-only seat (k_s infinite, Table 4-1): the seat mass m_s is then
-/// bolted to the floor at the seat point (a constraint, its DOF z_s removed; the 7-DOF model,
-/// as Eq 2.5 writes it, has no m_s) and the cushion
+/// bolted to the floor at the seat point (a constraint, its DOF z_s removed) and the cushion
 /// k_h, c_h carries the occupant m_h. The attachment point is the chassis's seat point l_s.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SeatLinear {
@@ -144,10 +143,7 @@ impl Vehicle {
             let none = DVector::zeros(crate::assembly::TERRAIN.len());
             let support = match s.k_s {
                 None => {
-                    // Eq 2.5's cab equation carries m_c alone: the 7-DOF model has no seat frame.
-                    if variant == Variant::Dof12 {
-                        m.add_point_mass(&floor, s.m_s);
-                    }
+                    m.add_point_mass(&floor, s.m_s);
                     floor
                 }
                 Some(ks) => {

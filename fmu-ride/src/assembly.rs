@@ -20,8 +20,7 @@ use nalgebra::{DMatrix, DVector};
 pub enum Variant {
     /// Eqs 2.1-2.4: one lumped body in bounce and pitch.
     Dof2,
-    /// Eqs 2.5-2.7: body, engine and cab in bounce and pitch (the occupant z_h is the seat's);
-    /// as Eq 2.5 writes it, without the rear wheels m_w and the seat frame m_s.
+    /// Eqs 2.5-2.7: body, engine and cab in bounce and pitch (the occupant z_h is the seat's).
     Dof7,
     /// Eqs 2.10-2.18: body, engine and cab in fore-aft, bounce and pitch, rear wheels z_w
     /// (a DOF only with an axle suspension); seat mass z_s and occupant z_h are the seat's.
@@ -236,20 +235,6 @@ impl LinearModel {
         Ok((q, forces))
     }
 
-    /// The vertical model whose static state gives the vehicle's static loads: the 7-DOF chassis
-    /// with the weights Eq 2.5's dynamics leave out, the rear wheels m_w over the axle and
-    /// `floor_mass` (a cushion-only seat's frame m_s) at the seat point. Vertical because in the
-    /// 12-DOF model the longitudinal tire and drum springs, at different heights, would take part
-    /// of the static pitch moment, which a rolling vehicle's do not.
-    pub fn statics(p: &RideParams, floor_mass: f64) -> Result<Self, String> {
-        let mut m = Self::chassis(p, Variant::Dof7)?;
-        let axle = m.point_row(Body::Body, -p.l_t, -p.h_t, Dir::Z);
-        m.add_point_mass(&axle, p.m_w);
-        let floor = m.floor_row();
-        m.add_point_mass(&floor, floor_mass);
-        Ok(m)
-    }
-
     /// Empty model with the given coordinates (masses filled by the caller).
     fn empty(variant: Variant, coords: Vec<Coord>, frames: [Frame; 3], floor_point: (f64, f64)) -> Self {
         let n = coords.len();
@@ -342,8 +327,9 @@ impl LinearModel {
         match variant {
             Variant::Dof2 => m.add_spring("rear tires z", p.k_t_z, p.c_t_z, axle_z, terrain(1)),
             Variant::Dof7 => {
-                // Eq 2.5 as written: its body equation carries m_b alone, the rear wheels m_w
-                // (bolted, Section 3.2.2) are not in the model (their weight is, in `statics`).
+                // Eq 2.5 leaves the rear wheels out; they are bolted to the rear frame (Section 3.2.2),
+                // so their mass m_w moves with the frame over the axle (a point mass, not a DOF).
+                m.add_point_mass(&axle_z, p.m_w);
                 m.add_spring("rear tires z", p.k_t_z, p.c_t_z, axle_z, terrain(1));
             }
             Variant::Dof12 => {

@@ -314,7 +314,16 @@ impl RideFmu {
 
         // Static loads from the vertical model: in the 12-DOF model the longitudinal ground springs
         // would react the gravity pitch, which a rolling vehicle does not.
-        let vertical = if lm.variant == Variant::Dof2 { lm.clone() } else { LinearModel::statics(&self.p, self.seat_floor_mass)? };
+        let vertical = if lm.variant == Variant::Dof2 {
+            lm.clone()
+        } else {
+            let mut v = LinearModel::chassis(&self.p, Variant::Dof7)?;
+            if self.seat_floor_mass > 0.0 {
+                let row = v.floor_row();
+                v.add_point_mass(&row, self.seat_floor_mass);
+            }
+            v
+        };
         let (_, loads) = vertical.static_state(self.g)?;
         let load = |name: &str| loads.iter().find(|l| l.0 == name).map(|l| l.1).unwrap_or(0.0);
         self.d = Derived {

@@ -545,15 +545,14 @@ fn scale(p: &mut RideParams, names: &[&str], f: f64) {
     }
 }
 
-/// Rear-axle static load m_2 and drum load m_1 - m_d (kg): the static spring forces / g of
-/// the vertical model with every weight (`LinearModel::statics`), the occupant on the seat.
+/// Rear-axle static load m_2 and drum load m_1 - m_d (kg): the static spring forces / g.
+/// From the 7-DOF model: in the 12-DOF model the longitudinal tire and drum springs, at
+/// different heights, take part of the static pitch moment, which a real wheel (free to roll)
+/// does not.
 pub fn static_loads(p: &RideParams, s: &SeatLinear) -> Result<(f64, f64), String> {
     let g = 9.81;
-    let mut m = fmu_ride::assembly::LinearModel::statics(p, if s.k_s.is_none() { s.m_s } else { 0.0 })?;
-    let floor = m.floor_row();
-    let seat = if s.k_s.is_none() { s.m_h } else { s.m_h + s.m_s };
-    m.add_point_mass(&floor, seat);
-    let forces = m.static_state(g)?.1;
+    let veh = Vehicle::assemble(p, Variant::Dof7, Some(s))?;
+    let (_, forces) = veh.model.static_state(g)?;
     let f = |name: &str| forces.iter().find(|(n, _)| *n == name).map(|x| x.1 / g).ok_or_else(|| format!("no spring `{name}`"));
     Ok((f("rear tires z")?, f("drum mounts z")?))
 }
