@@ -191,6 +191,13 @@ pub fn calibrate(quick: bool, out: Option<&Path>) -> Result<String, String> {
     let x = |name: &str| fmu_ride::calibration::UNKNOWNS.iter().position(|u| u.name == name).map(|i| fit.calibration.x[i]).unwrap_or(f64::NAN);
     let mut rewritten = Vec::new();
     let dir = checkout()?.join("harness").join("scenarios");
+    // The table scenarios are written whole (the adopted cushion in them): the cushion pass below
+    // then leaves them as they are.
+    for (name, text) in scenarios::table_scenarios(&fit.inputs)? {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        rewritten.push(path.display().to_string());
+    }
     for entry in std::fs::read_dir(&dir).map_err(|e| format!("{}: {e}", dir.display()))? {
         let path = entry.map_err(|e| e.to_string())?.path();
         if path.extension().is_some_and(|e| e == "toml") {
@@ -201,11 +208,6 @@ pub fn calibrate(quick: bool, out: Option<&Path>) -> Result<String, String> {
                 rewritten.push(path.display().to_string());
             }
         }
-    }
-    for (name, text) in scenarios::table_scenarios(&fit.inputs)? {
-        let path = dir.join(name);
-        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
-        rewritten.push(path.display().to_string());
     }
     Ok(format!("{summary}\nwrote {}{}\nThe FMUs and the harness embed it: `bash scripts/reproduce.sh` rebuilds them and reproduces with it; `cargo run --release -p fmu-ride --bin identify-ride -- --report-only` refreshes fmu-ride/MODAL.md.", file.display(), rewritten.iter().map(|p| format!("\nwrote the adopted excitation and cushion into {p}")).collect::<String>()))
 }

@@ -331,7 +331,7 @@ impl RoadClasses {
     }
 }
 
-/// The vehicle figures of Tables 5-1..5-8: 12-DOF 6cyl on a road class, floor (or seat) sensors.
+/// The vehicle figures of Tables 5-1..5-8: 12-DOF 6cyl on a road class, platform IMU (or seat).
 pub struct Operating<'a> {
     pub th: &'a Thesis,
     /// Level factor on every class's geometric-mean PSD (the calibrated `road`).
@@ -502,7 +502,7 @@ pub fn operating(inp: &Inputs, with_notes: bool) -> Result<Table, String> {
     let (rows, cells) = operating_cells(inp, adopted, inp.excitation.road)?;
     let mut table = Table {
         id: "5-1",
-        title: "Speeds x road classes B, C, D, 12-DOF 6cyl, operator-station floor, 0.5-80 Hz (a: Eq 5.1; a_w: Eqs 5.2-5.4 with Wd fore-aft, Wk vertical, We pitch)".into(),
+        title: "Speeds x road classes B, C, D, 12-DOF 6cyl, operator station (the platform IMU of Tables 4-4/4-5 and the station's pitch), 0.5-80 Hz (a: Eq 5.1; a_w: Eqs 5.2-5.4 with Wd fore-aft, Wk vertical, We pitch)".into(),
         target: true,
         rows,
         notes: vec![],
@@ -573,7 +573,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
     let seat = &inp.s6;
     let mut out = Vec::new();
     let keys = |k: &str| -> Result<Vec<String>, String> { Ok(th.table(&["sensitivity", k])?.keys().cloned().collect()) };
-    let common = "12-DOF 6cyl, 10 km/h, class C (as Table 5-1), operator-station floor, 0.5-80 Hz";
+    let common = "12-DOF 6cyl, 10 km/h, class C (as Table 5-1), operator station (platform IMU), 0.5-80 Hz";
 
     if want("5-2") {
     // Table 5-2: drum mounts, stiffness and damping together, x and z alike (section 5.2.3).
@@ -659,7 +659,7 @@ pub fn sensitivity_tables(inp: &Inputs, all: bool, only: Option<&str>) -> Result
     }
     out.push(Table {
         id: "5-4",
-        title: format!("Suspension seats (f_ns, zeta_s by Eqs 5.4-5.5), occupant vertical at the seat interface, {}", common.replace("operator-station floor, ", "")),
+        title: format!("Suspension seats (f_ns, zeta_s by Eqs 5.4-5.5), occupant vertical at the seat interface, {}", common.replace("operator station (platform IMU), ", "")),
         target: false,
         rows,
         notes: vec![format!("Seat suspension k_s, c_s from f_ns, zeta_s by the seat FMU's Eqs 5.4-5.5 (fmu_seat::params) on its m_h = {} kg, m_s = {} kg; cushion on every row: the \"softer cushion\" the text names for this table, Table 4-1's k_h = {k_soft:.0} N/m (3.2 Hz with the vehicle's occupant), at the vehicle cushion's damping ratio zeta_h = {zeta_h:.3}. The ride validation (Tables 4-2..4-5) and the floor tables keep the stiffer vehicle cushion of the z_h = 6.1 Hz mode (f_h calibrated): the two cushions are the thesis's resolution of its own Table 4-1 / Table 4-2 contradiction (fmu-ride MODAL.md).", sp.m_h, sp.m_s), format!("Cross-check through the seat FMU's equations: the occupant a from fmu_seat::linear::transmissibility (the Seat FMU's model without friction and end stops) times the floor PSD of the coupled vehicle, against the table's a: {}.", seat_check.join("; "))],
