@@ -65,7 +65,8 @@ fn calibrate_rewrites_the_scenarios_cushion_and_nothing_else() {
     let x = |n: &str| cal.x[fmu_ride::calibration::UNKNOWNS.iter().position(|u| u.name == n).unwrap()];
     let seat = fmu_ride::analysis::SeatLinear::for_machine(fmu_ride::params::Machine::SixCyl).unwrap();
     let mut with_seat = 0;
-    for p in scenarios() {
+    // The table scenarios are written whole (harness/tests/table_scenarios.rs checks them).
+    for p in scenarios().into_iter().filter(|p| !reproduction::scenarios::written_whole(p)) {
         let text = std::fs::read_to_string(&p).unwrap();
         assert_eq!(reproduction::with_adopted_cushion(&text, seat.k_h, seat.c_h, x("f_h"), x("zeta_h")), text, "{}", p.display());
         let new = reproduction::with_adopted_cushion(&text, 1234.5, 67.25, 4.0, 0.3);

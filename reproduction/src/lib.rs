@@ -191,8 +191,7 @@ pub fn calibrate(quick: bool, out: Option<&Path>) -> Result<String, String> {
     let x = |name: &str| fmu_ride::calibration::UNKNOWNS.iter().position(|u| u.name == name).map(|i| fit.calibration.x[i]).unwrap_or(f64::NAN);
     let mut rewritten = Vec::new();
     let dir = checkout()?.join("harness").join("scenarios");
-    // The table scenarios are written whole (the adopted cushion in them): the cushion pass below
-    // then leaves them as they are.
+    // The table scenarios are written whole; the cushion pass below leaves them out.
     for (name, text) in scenarios::table_scenarios(&fit.inputs)? {
         let path = dir.join(name);
         std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -200,7 +199,7 @@ pub fn calibrate(quick: bool, out: Option<&Path>) -> Result<String, String> {
     }
     for entry in std::fs::read_dir(&dir).map_err(|e| format!("{}: {e}", dir.display()))? {
         let path = entry.map_err(|e| e.to_string())?.path();
-        if path.extension().is_some_and(|e| e == "toml") {
+        if path.extension().is_some_and(|e| e == "toml") && !scenarios::written_whole(&path) {
             let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
             let new = with_adopted_cushion(&text, fit.inputs.s6.k_h, fit.inputs.s6.c_h, x("f_h"), x("zeta_h"));
             if new != text {

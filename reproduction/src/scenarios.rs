@@ -29,6 +29,12 @@ pub fn output_of(sym: &str) -> Option<String> {
     })
 }
 
+/// A scenario file this module writes whole (the other shipped scenarios only get the adopted
+/// cushion, by [`crate::with_adopted_cushion`]).
+pub fn written_whole(path: &std::path::Path) -> bool {
+    path.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("table-") && n.ends_with(".toml"))
+}
+
 /// (file name, text) of every table scenario.
 pub fn table_scenarios(inp: &Inputs) -> Result<Vec<(String, String)>, String> {
     let mut out = Vec::new();
