@@ -73,8 +73,10 @@ fn the_adopted_set_is_the_committed_calibration_on_the_identification_and_fits_b
     // The fit's first start is the identification, every unknown known by name.
     let x0 = reproduction::calibrate::identified_point(&base);
     assert!(x0.iter().all(|v| v.is_finite()), "{x0:?}");
-    // It is the 6cyl identification (one set serves both machines): every 6cyl table is the identification's.
-    let (at_x0, ident) = (reproduction::calibrate::target_tables(&base.calibrated(&x0)).unwrap(), reproduction::calibrate::target_tables(&base).unwrap());
+    // It is the 6cyl identification (one set serves both machines): every 6cyl table is the
+    // identification's, with the sensors where x0 puts them (the platform IMU on the floor).
+    let at_identified_sensors = Inputs { layout: fmu_ride::calibration::sensor_layout(&x0), ..base.clone() };
+    let (at_x0, ident) = (reproduction::calibrate::target_tables(&base.calibrated(&x0)).unwrap(), reproduction::calibrate::target_tables(&at_identified_sensors).unwrap());
     for (a, b) in at_x0.iter().zip(&ident).filter(|(a, _)| a.id != "4-2" && a.id != "4-4") {
         let rms = |t: &reproduction::tables::Table| t.rms_log().unwrap();
         assert!((rms(a) - rms(b)).abs() < 1e-12, "Table {}: {} vs {}", a.id, rms(a), rms(b));
