@@ -208,7 +208,11 @@ fn three_exporters_rank_as_eq_2_8_predicts() {
     assert_eq!(harness::seats::report::ranking(&r), expected, "ranking by daily A(8) vs Eq 2.8's SEAT order {predicted:?}");
 }
 
-const CUSHION: &str = "k_h = 55876.730061449314, c_h = 1714.3495463132595";
+/// The adopted vehicle cushion (fmu-ride's data), as the shipped scenarios carry it.
+fn cushion() -> String {
+    let s = fmu_ride::analysis::SeatLinear::for_machine(fmu_ride::params::Machine::SixCyl).unwrap();
+    format!("k_h = {:?}, c_h = {:?}", s.k_h, s.c_h)
+}
 
 #[test]
 fn shards_merged_give_the_unsharded_ranking_and_a_shard_of_another_selection_is_refused() {
@@ -273,7 +277,7 @@ fn direct_run(stop: f64, f: f64, z: f64, t: f64) -> (f64, usize) {
 
 #[test]
 fn design_chart_points_are_single_runs_of_the_seat_and_table_5_4_seats_are_marked() {
-    let seat = our_seat("suspension", 53.0, &format!("configuration = 2, {CUSHION}"), true);
+    let seat = our_seat("suspension", 53.0, &format!("configuration = 2, {}", cushion()), true);
     let file = selection_file("seats-design", 15.0, "", "", &seat, &design("1.25, 2.5", "0.3", "0.01, 0.05"));
     let sel = load(&file);
     let d = sel.design.as_ref().unwrap();

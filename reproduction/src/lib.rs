@@ -197,7 +197,9 @@ pub fn calibrate(quick: bool, out: Option<&Path>) -> Result<String, String> {
         std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
         rewritten.push(path.display().to_string());
     }
-    for entry in std::fs::read_dir(&dir).map_err(|e| format!("{}: {e}", dir.display()))? {
+    let selections = dir.join("selections");
+    let files = [&dir, &selections].into_iter().map(|d| std::fs::read_dir(d).map_err(|e| format!("{}: {e}", d.display()))).collect::<Result<Vec<_>, _>>()?;
+    for entry in files.into_iter().flatten() {
         let path = entry.map_err(|e| e.to_string())?.path();
         if path.extension().is_some_and(|e| e == "toml") && !scenarios::written_whole(&path) {
             let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;

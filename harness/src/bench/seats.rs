@@ -22,12 +22,16 @@ fn selection(dir: &Path) -> Result<PathBuf> {
     for (name, file, set, hours) in cases {
         s += &format!("[[cases]]\nname = \"{name}\"\nsystem = \"{}\"\nset = [{set}]\nstop = 120.0\nhours = {hours}\n", scenarios.join(file).display());
     }
+    // The adopted vehicle cushion on every candidate (fmu-ride's data, as the scenarios carry it).
+    let cushion = fmu_ride::analysis::SeatLinear::for_machine(fmu_ride::params::Machine::SixCyl).map_err(Error::Other)?;
     let seat = |name: &str, params: &str, suspension: bool| {
         let extra = if suspension { "travel = \"suspension.travel\"\nstroke = 0.1\nmachine_set = [\"ride.seat.floor_mass=0\"]\n" } else { "" };
         format!(
-            "[[candidates]]\nname = \"{name}\"\nfmu = \"{}\"\nparameters = {{ {params}, k_h = 55876.730061449314, c_h = 1714.3495463132595 }}\noperator_mass = 53.0\nmass_parameter = \"m_h\"\n\
+            "[[candidates]]\nname = \"{name}\"\nfmu = \"{}\"\nparameters = {{ {params}, k_h = {:?}, c_h = {:?} }}\noperator_mass = 53.0\nmass_parameter = \"m_h\"\n\
              inputs = {{ \"floor.z\" = \"z\", \"floor.v\" = \"v\" }}\nacceleration = \"operator.a\"\nforce = \"seat.force\"\n{extra}",
-            fmu.display()
+            fmu.display(),
+            cushion.k_h,
+            cushion.c_h
         )
     };
     s += &seat("cushion", "configuration = 0", false);
