@@ -129,7 +129,9 @@ fn declared(md: &ModelDescription, unknowns: &[Unknown], what: &str) -> Vec<(usi
 /// Parameter sets probed per FMU: the start values and each other variant of the main switch.
 fn variants(fmu: &str) -> Vec<Vec<(&'static str, i32)>> {
     match fmu {
-        "Ride" => vec![vec![], vec![("dof", 7)], vec![("dof", 2)]],
+        // Both machines: the declaration is measured over every discrete parameter, and an
+        // initial acceleration can move by rounding in one machine's static equilibrium only.
+        "Ride" => vec![vec![], vec![("dof", 7)], vec![("dof", 2)], vec![("machine", 4)], vec![("machine", 4), ("dof", 7)], vec![("machine", 4), ("dof", 2)]],
         "Seat" => vec![vec![], vec![("configuration", 1)], vec![("configuration", 2)]],
         "Compaction" => vec![vec![], vec![("mode", 1)]],
         _ => vec![vec![]],
