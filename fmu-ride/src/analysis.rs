@@ -188,7 +188,7 @@ impl Vehicle {
     pub fn for_machine(machine: Machine, variant: Variant) -> Result<Self, String> {
         let p = RideParams::for_machine(machine)?;
         let s = SeatLinear::for_machine(machine)?;
-        Ok(Self::assemble(&p, variant, Some(&s))?.with_sensor_layout(&SensorLayout::committed()?))
+        Ok(Self::assemble(&p, variant, Some(&s))?.with_sensor_layout(&SensorLayout::committed(machine)?))
     }
 
     pub fn modes(&self) -> Result<Vec<Mode>, String> {

@@ -105,8 +105,11 @@ pub struct RideFmu {
     /// State {q, q'} about static equilibrium.
     pub x: Vec<f64>,
     pub d: Derived,
-    /// Where the thesis's sensors sit (the `sensor.*` outputs).
+    /// Where the thesis's sensors sit (the `sensor.*` outputs): the machine's calibrated layout
+    /// with the explicitly set offsets applied.
     pub layout: SensorLayout,
+    /// Offsets set explicitly (in [`SensorLayout::offsets`] order): they survive a change of `machine`.
+    layout_overrides: [Option<f64>; 5],
     scratch: Vec<f64>,
 }
 
@@ -115,7 +118,7 @@ impl Default for RideFmu {
         let machine = Machine::SixCyl;
         let p = RideParams::for_machine(machine).expect("the embedded data files are valid (tested)");
         let seat_floor_mass = crate::analysis::SeatLinear::for_machine(machine).expect("the embedded data files are valid (tested)").m_s;
-        RideFmu { machine: machine.cylinders(), seat_floor_mass, dof: 12, input_hold: 2, prev_rates: None, g: 9.81, p, overrides: vec![None; PARAMS.len()], u: [0.0; NU], uh: [0.0; NU], x: Vec::new(), d: Derived::default(), layout: SensorLayout::committed().expect("the embedded calibration is valid (tested)"), scratch: Vec::new() }
+        RideFmu { machine: machine.cylinders(), seat_floor_mass, dof: 12, input_hold: 2, prev_rates: None, g: 9.81, p, overrides: vec![None; PARAMS.len()], u: [0.0; NU], uh: [0.0; NU], x: Vec::new(), d: Derived::default(), layout: SensorLayout::committed(machine).expect("the embedded calibration is valid (tested)"), layout_overrides: [None; 5], scratch: Vec::new() }
     }
 }
 
@@ -198,12 +201,25 @@ impl RideFmu {
             if let Ok(p) = RideParams::for_machine(mach) {
                 self.p = p;
             }
+            if let Ok(l) = SensorLayout::committed(mach) {
+                self.layout = l;
+            }
         }
         for (i, o) in self.overrides.iter().enumerate() {
             if let Some(v) = o {
                 self.p.set(PARAMS[i].0, *v);
             }
         }
+        for (x, o) in self.layout.offsets_mut().into_iter().zip(self.layout_overrides) {
+            if let Some(v) = o {
+                *x = v;
+            }
+        }
+    }
+
+    fn set_layout_offset<const I: usize>(&mut self, v: f64) {
+        *self.layout.offsets_mut()[I] = v;
+        self.layout_overrides[I] = Some(v);
     }
 
     /// A new instance for a machine and variant (as a master would set the parameters).
@@ -396,8 +412,9 @@ impl Model for RideFmu {
     const DOCUMENTATION: &'static str = include_str!("../DOCUMENTATION.md");
     const DEFAULT_STEP: f64 = 1e-3;
     const DEFAULT_STOP: f64 = 10.0;
-    // 2: the discretisation is one column-major step matrix; 3: the sensor layout.
-    const STATE_VERSION: u32 = 3;
+    // 2: the discretisation is one column-major step matrix; 3: the sensor layout; 4: the
+    // explicitly set sensor offsets.
+    const STATE_VERSION: u32 = 4;
 
     fn variables() -> Vec<Variable<Self>> {
         type V = Variable<RideFmu>;
@@ -406,11 +423,11 @@ impl Model for RideFmu {
             V::integer_parameter("dof", "Model variant: 2 (Eqs 2.1-2.4), 7 (Eqs 2.5-2.7) or 12 (Eqs 2.10-2.18); the seat DOFs are the seat FMU's", |m| m.dof, |m, n| m.dof = n).range(2.0, 12.0),
             V::integer_parameter("input_hold", "Input hold between communication points: 0 zero-order; 1 the elevations move on with the supplied rates; 2 (default) in addition the rates move on with their slope from the last two communication points", |m| m.input_hold, |m, n| m.input_hold = n).range(0.0, 2.0),
             V::parameter("g", "Gravity, for the static loads", |m| m.g, |m, x| m.g = x).unit("m/s2").range(0.0, 100.0),
-            V::parameter("sensor.body.x_offset", "Body IMU ahead of the body c.g. (section 3.2.3, calibrated; the sensor.body.* outputs)", |m| m.layout.body.0, |m, x| m.layout.body.0 = x).unit("m").range(-5.0, 5.0),
-            V::parameter("sensor.body.z_offset", "Body IMU above the body c.g. (calibrated)", |m| m.layout.body.1, |m, x| m.layout.body.1 = x).unit("m").range(-5.0, 5.0),
-            V::parameter("sensor.platform.x_offset", "Platform IMU ahead of the operator-station c.g. (calibrated; the sensor.platform.* outputs)", |m| m.layout.platform.0, |m, x| m.layout.platform.0 = x).unit("m").range(-5.0, 5.0),
-            V::parameter("sensor.platform.z_offset", "Platform IMU above the operator-station c.g. (calibrated)", |m| m.layout.platform.1, |m, x| m.layout.platform.1 = x).unit("m").range(-5.0, 5.0),
-            V::parameter("sensor.pad_height", "Seat-pad accelerometer above the floor at the seat point (calibrated; the sensor.pad.x outputs)", |m| m.layout.pad_height, |m, x| m.layout.pad_height = x).unit("m").range(0.0, 2.0),
+            V::parameter("sensor.body.x_offset", "Body IMU ahead of the body c.g. (section 3.2.3, calibrated per machine; the sensor.body.* outputs)", |m| m.layout.body.0, |m, x| m.set_layout_offset::<0>(x)).unit("m").range(-5.0, 5.0),
+            V::parameter("sensor.body.z_offset", "Body IMU above the body c.g. (calibrated per machine)", |m| m.layout.body.1, |m, x| m.set_layout_offset::<1>(x)).unit("m").range(-5.0, 5.0),
+            V::parameter("sensor.platform.x_offset", "Platform IMU ahead of the operator-station c.g. (calibrated; the sensor.platform.* outputs)", |m| m.layout.platform.0, |m, x| m.set_layout_offset::<2>(x)).unit("m").range(-5.0, 5.0),
+            V::parameter("sensor.platform.z_offset", "Platform IMU above the operator-station c.g. (calibrated)", |m| m.layout.platform.1, |m, x| m.set_layout_offset::<3>(x)).unit("m").range(-5.0, 5.0),
+            V::parameter("sensor.pad_height", "Seat-pad accelerometer above the floor at the seat point (calibrated; the sensor.pad.x outputs)", |m| m.layout.pad_height, |m, x| m.set_layout_offset::<4>(x)).unit("m").range(0.0, 2.0),
             V::parameter("seat.floor_mass", "Mass carried rigidly at the seat point: the seat frame m_s of a cushion-only seat (start: Table 4-1 m_s, the test vehicles); set 0 when the seat FMU has a suspension and models m_s itself", |m| m.seat_floor_mass, |m, x| m.seat_floor_mass = x).unit("kg").range(0.0, 1000.0),
         ];
         let acc = param_vars!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48);

@@ -529,7 +529,7 @@ pub fn report(cmd: &str, fits: &[(Machine, DataFile, GroupBest)], samples: usize
         let t = Targets::load(*machine)?;
         let obj = objective_of(&p, &seat, &t, &LABELS);
         let mut adopted = data.clone();
-        adopted.calibrate(&crate::calibration::Calibration::committed()?)?;
+        adopted.calibrate(*machine, &crate::calibration::Calibration::committed()?)?;
         let _ = writeln!(s, "## {} compactor\n\n### Adopted parameter set (this identification + the joint calibration of data/calibration.toml)\n\nThe set the FMUs and the reproduction use: `harness reproduce --calibrate` refines cab geometry, longitudinal ratios, damping and the cushion on the published rms tables, keeping the modes within 3% where it can.\n", machine.key());
         s += &mode_tables(&adopted.ride_params()?, &SeatLinear::from_data(&adopted.seat_data()?), &t)?.replace("### ", "#### ");
         let _ = writeln!(s, "### Frequency identification alone (data/{}.toml)\n\nFit objective (sum over both models of w (|ln(f/f_thesis)| - {DEAD_ZONE})+^2, w = {WEIGHT_ZH} for z_h, 1 otherwise): {obj:.5}\n", machine.key());

@@ -189,7 +189,7 @@ impl DataFile {
     /// The adopted data of a machine: the identification with the committed calibration applied.
     pub fn load(machine: Machine) -> Result<Self, String> {
         let mut d = Self::identified(machine)?;
-        d.calibrate(&crate::calibration::Calibration::committed()?)?;
+        d.calibrate(machine, &crate::calibration::Calibration::committed()?)?;
         Ok(d)
     }
     /// The committed `data/<machine>.toml` alone (Table 4-1 and the frequency identification):
@@ -197,10 +197,11 @@ impl DataFile {
     pub fn identified(machine: Machine) -> Result<Self, String> {
         Self::parse(machine.data_text())
     }
-    /// Applies a calibration (on identified data); every value it changes names it as source.
-    pub fn calibrate(&mut self, cal: &crate::calibration::Calibration) -> Result<(), String> {
+    /// Applies a calibration (on the identified data of `machine`); every value it changes names
+    /// it as source.
+    pub fn calibrate(&mut self, machine: Machine, cal: &crate::calibration::Calibration) -> Result<(), String> {
         let (p, s) = (self.ride_params()?, self.seat_data()?);
-        let (q, k_h, c_h) = crate::calibration::apply(&p, s.m_h, &cal.x);
+        let (q, k_h, c_h) = crate::calibration::apply(machine, &p, s.m_h, &cal.x);
         let set = |t: &mut BTreeMap<String, Entry>, name: &str, old: f64, new: f64| {
             if let Some(e) = t.get_mut(name).filter(|_| old != new) {
                 e.source = cal.source(&format!("the frequency identification gave {old:.6}"));

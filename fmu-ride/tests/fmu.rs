@@ -333,3 +333,31 @@ fn static_loads_include_the_seat_floor_mass() {
         assert!((total(&b) - total(&a) - 10.0 * 9.81).abs() < 1e-6, "dof {dof}: {} vs {}", total(&b), total(&a));
     }
 }
+
+/// The body IMU's offsets are calibrated per machine (from its own body c.g.): switching
+/// `machine` switches them, as it switches the data set, and an offset set explicitly survives
+/// the switch in either order of setting.
+#[test]
+fn the_sensor_layout_follows_the_machine_and_explicit_offsets_survive() {
+    use fmi2_slave::variable::Access;
+    use fmu_ride::calibration::SensorLayout;
+    use fmu_ride::params::Machine;
+    let set = |m: &mut RideFmu, name: &str, x: f64| {
+        let vars = RideFmu::variables();
+        match vars.iter().find(|v| v.name == name).unwrap().access {
+            Access::Real { set: Some(set), .. } => set(m, x),
+            Access::Integer { set: Some(set), .. } => set(m, x as i32),
+            _ => panic!("{name} is not settable"),
+        }
+    };
+    let (four, six) = (SensorLayout::committed(Machine::FourCyl).unwrap(), SensorLayout::committed(Machine::SixCyl).unwrap());
+    assert_ne!(four.body, six.body, "the committed calibration places the body IMU per machine");
+    let mut m = RideFmu::default();
+    assert_eq!(m.layout, six);
+    set(&mut m, "machine", 4.0);
+    assert_eq!(m.layout, four);
+    assert_eq!(var(&m, "sensor.body.x_offset"), four.body.0);
+    set(&mut m, "sensor.body.z_offset", 0.123);
+    set(&mut m, "machine", 6.0);
+    assert_eq!((m.layout.body.0, m.layout.body.1, m.layout.platform, m.layout.pad_height), (six.body.0, 0.123, six.platform, six.pad_height));
+}

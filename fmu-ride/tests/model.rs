@@ -242,7 +242,7 @@ fn bolted_axle_is_the_stiff_suspension_limit() {
 /// every one). Every other mode of the 7- and 12-DOF vehicles of both machines must be within 3%
 /// of Tables 4-2/4-3.
 const EXCEPTIONS: &[(&str, Coord, &[Variant], f64, &str)] = &[
-    ("4cyl", Coord::Ze, &[Variant::Dof7, Variant::Dof12], 0.08, "the engine group fitted alone reaches no better than +3.8% / +6.8% (MODAL.md group table); the calibration does not touch the engine"),
+    ("4cyl", Coord::Ze, &[Variant::Dof7, Variant::Dof12], 0.08, "the engine group fitted alone reaches no better than +3.8% / +6.8% (MODAL.md group table); the calibration's own engine geometry (per machine) does not bring it lower either"),
     ("4cyl", Coord::Pe, &[Variant::Dof7, Variant::Dof12], 0.08, "the engine group fitted alone reaches no better than +5.7% / +5.4%"),
     ("6cyl", Coord::Zb, &[Variant::Dof12], 0.035, "the joint calibration trades it (identified -2.9%, calibrated -3.1%): its penalty from 2.5% costs less than the tables the cab geometry and sensor placement buy"),
 ];
@@ -371,7 +371,8 @@ fn adopted_data_is_identified_plus_calibration_with_provenance() {
     }
     let text = cal.to_toml("");
     assert_eq!(Calibration::parse(&text).unwrap(), cal, "the file format round-trips (values, provenance, the searches alone)");
-    assert_eq!(cal.alone.len(), 9, "every model table's search alone is recorded, with its point");
+    assert_eq!(cal.alone.iter().filter(|a| !a.modes_held).count(), 9, "every model table's search alone is recorded, with its point");
+    assert_eq!(cal.alone.iter().filter(|a| a.modes_held).count(), 7, "and every rms table's with the modes held");
     let u = &UNKNOWNS[0];
     let bad = text.replace(&format!("{} = {{ value = {:?}", u.name, cal.x[0]), &format!("{} = {{ value = 9.0", u.name));
     let e = Calibration::parse(&bad).unwrap_err();

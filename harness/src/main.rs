@@ -298,9 +298,9 @@ enum Command {
     /// and FMPy on the exported SSP, a sweep on 1 vs all cores, memory of long runs, `reproduce`
     /// end to end, `calibrate` on a synthetic machine. Prints a Markdown table (BENCHMARKS.md records one).
     Bench {
-        /// Only these sections (comma separated): transit, boundary, compaction, third-party,
-        /// sweep, seats, memory, reproduce, user-calibration
-        #[arg(long, value_delimiter = ',')]
+        /// Only these sections (comma separated); without it, every section but `calibration`
+        /// (the joint fit of `reproduce --calibrate`), `seeds` and `profile`, which run on request
+        #[arg(long, value_delimiter = ',', value_parser = clap::builder::PossibleValuesParser::new(harness::bench::SECTIONS))]
         only: Vec<String>,
         /// Simulated seconds of the transit vehicle
         #[arg(long, default_value_t = 120.0)]

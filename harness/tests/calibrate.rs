@@ -53,21 +53,6 @@ value = 1.42
 excitation = { profile = "iso-B", speed_kmh = 5 }
 "#;
 
-/// Mean square of `x` (one period of a periodic record, sampled at `fs`) in [lo, hi] Hz: the
-/// profile's harmonics sit on the record's DFT bins, so the band's bins hold its power exactly.
-fn band_mean_square(x: &[f64], fs: f64, lo: f64, hi: f64) -> f64 {
-    let n = x.len();
-    let df = fs / n as f64;
-    let (k0, k1) = ((lo / df).ceil() as usize, (hi / df).floor() as usize);
-    (k0..=k1)
-        .map(|k| {
-            let w = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
-            let (re, im) = x.iter().enumerate().fold((0.0, 0.0), |(re, im), (i, v)| (re + v * (w * i as f64).cos(), im - v * (w * i as f64).sin()));
-            2.0 * (re * re + im * im) / (n * n) as f64
-        })
-        .sum()
-}
-
 #[test]
 fn a_fitted_machine_runs_through_ride_fmu_as_its_parameter_file() {
     let dir = scratch().join("calibrate");
@@ -134,7 +119,8 @@ fn a_fitted_machine_runs_through_ride_fmu_as_its_parameter_file() {
     assert_eq!(rows.len(), 36000);
     for (j, o) in outputs.iter().enumerate() {
         let x: Vec<f64> = rows.iter().map(|r| r[j + 1]).collect();
-        let cosim = band_mean_square(&x, 1000.0, 0.5, 20.0).sqrt();
+        // One period of a periodic record: the profile's harmonics sit on the periodogram's bins.
+        let cosim = evaluation::psd::periodogram(&x, 1000.0).unwrap().mean_square_between(0.5, 20.0).unwrap().sqrt();
         let fd = model(o);
         println!("{o}: co-simulated {cosim:.5}, frequency domain {fd:.5}, {:+.3}%", 100.0 * (cosim / fd - 1.0));
         assert!((cosim / fd - 1.0).abs() < 0.03, "{o}: co-simulated {cosim} vs the fitted model's {fd}");

@@ -1,5 +1,5 @@
-//! Joint calibration (issue item 2): the unknowns of `fmu_ride::calibration` (damping, cushion,
-//! longitudinal ratios, cab geometry, sensor positions, excitation levels and track slope) fitted
+//! Joint calibration: the unknowns of `fmu_ride::calibration` (damping, cushion, longitudinal
+//! ratios, cab and engine geometry, sensor positions, excitation levels and track slope) fitted
 //! within physical bounds to the thesis's nine published model tables together (4-2, 4-3, 4-4,
 //! 4-5, 5-1, 5-2, 5-3, 5-5, 5-6) and Table 5-4 (the only one that isolates the cushion damping),
 //! on top of fmu-ride's
@@ -9,9 +9,10 @@
 //!
 //! Objective: sum over the nine tables of the squared rms of ln(ours/thesis), plus the squared
 //! excess of every cell over its tolerance, plus the modes' excess over issue 3's 3% band.
-//! Searched in the unit cube of the bounds: Nelder-Mead from the identified point and seeded
-//! random starts, and one differential-evolution (global) start polished by Nelder-Mead; all
-//! seeded, so the fit is reproducible.
+//! Searched in the unit cube of the bounds, in two stages ([`joint_runs`]): the shared fit (one
+//! value for both machines) by Nelder-Mead from the identified point and seeded random starts
+//! and one differential-evolution (global) start polished by Nelder-Mead, then every unknown
+//! free by Nelder-Mead from its two best points; all seeded, so the fit is reproducible.
 
 use super::linear::GRID_DIVISOR;
 use super::tables::{self, Inputs, Table};
@@ -30,15 +31,16 @@ const MODE_PENALTY_FROM: f64 = 0.025;
 const MODE_WEIGHT: f64 = 1000.0;
 
 /// The identified point in the unknowns' coordinates (clamped to the bounds): sensors at the
-/// c.g., levels nominal, mount damping the identification's assumption. NaN for an unknown this
-/// does not know (a test keeps it complete).
+/// c.g., levels nominal, mount damping the identification's assumption; a shared unknown takes
+/// the 6cyl machine's value. NaN for an unknown this does not know (a test keeps it complete).
 pub fn identified_point(base: &Inputs) -> Vec<f64> {
-    let (p, s) = (&base.p6, &base.s6);
     let l = fmu_ride::calibration::SensorLayout::default();
     UNKNOWNS
         .iter()
         .map(|u| {
-            let v = match u.name {
+            let (name, machine) = fmu_ride::calibration::split_machine(u.name);
+            let (p, s) = base.machine(machine.unwrap_or(Machine::SixCyl));
+            let v = match name {
                 "zeta_cab" | "zeta_eng" => fmu_ride::identify::ZETA_RUBBER,
                 "f_h" => (s.k_h / s.m_h).sqrt() / (2.0 * std::f64::consts::PI),
                 "zeta_h" => s.c_h / (2.0 * (s.k_h * s.m_h).sqrt()),
@@ -46,6 +48,10 @@ pub fn identified_point(base: &Inputs) -> Vec<f64> {
                 "kx_t" => p.k_t_x / p.k_t_z,
                 "kx_e" => p.k_ef_x / p.k_ef_z,
                 "kx_c" => p.k_cf_x / p.k_cf_z,
+                "l_ef" => p.l_ef,
+                "l_er" => p.l_er,
+                "h_em" => p.h_em,
+                "hm_e" => p.h_e - p.h_em,
                 "l_cf" => p.l_cf,
                 "l_cr" => p.l_cr,
                 "h_cm" => p.h_cm,
@@ -54,7 +60,7 @@ pub fn identified_point(base: &Inputs) -> Vec<f64> {
                 "body_z" => l.body.1,
                 "platform_x" => l.platform.0,
                 "pad_height" => l.pad_height,
-                "zeta_x" | "road" | "track4" | "track6" => 1.0,
+                "zeta_x" | "road" | "track" => 1.0,
                 "track_n2" => base.excitation.track_n2,
                 _ => f64::NAN,
             };
@@ -100,20 +106,33 @@ pub fn objective_of(tables: &[Table]) -> f64 {
 /// Adds table `t`'s terms of the objective to `j` (each is non-negative).
 fn add_terms(j: &mut f64, t: &Table) {
     *j += t.rms_log().map_or(0.0, |r| r * r);
-    let modal = t.rows.iter().all(|r| r.unit == "Hz");
     for r in &t.rows {
         if let Some(o) = r.ours.filter(|o| *o > 0.0) {
-            let dev = (o / r.thesis).ln().abs();
-            let excess = (dev - (1.0 + r.axis.tolerance()).ln()).max(0.0);
+            let excess = ((o / r.thesis).ln().abs() - (1.0 + r.axis.tolerance()).ln()).max(0.0);
             *j += excess * excess;
-            // Every mode, z_h included: Table 5-4 has its own (softer) cushion, so the
-            // vehicle cushion answers to the z_h mode like any other.
-            if modal {
-                let e = (dev - (1.0 + MODE_PENALTY_FROM).ln()).max(0.0);
-                *j += MODE_WEIGHT * e * e;
-            }
         }
     }
+    *j += mode_penalty(t, &|_| MODE_PENALTY_FROM);
+}
+
+/// The weighted squared excess of every natural frequency in `t` (none in a table of rms cells)
+/// over its allowed deviation `from(row)`. Every mode, z_h included: Table 5-4 has its own
+/// (softer) cushion, so the vehicle cushion answers to the z_h mode like any other.
+fn mode_penalty(t: &Table, from: &dyn Fn(usize) -> f64) -> f64 {
+    if !t.rows.iter().all(|r| r.unit == "Hz") {
+        return 0.0;
+    }
+    t.rows
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| r.ours.filter(|o| *o > 0.0).map(|o| ((o / r.thesis).ln().abs() - (1.0 + from(i)).ln()).max(0.0)))
+        .map(|e| MODE_WEIGHT * e * e)
+        .sum()
+}
+
+/// |f/f_thesis - 1| of every mode of Tables 4-2/4-3 at `inp`, in row order.
+fn mode_deviations(inp: &Inputs) -> Result<Vec<Vec<f64>>, String> {
+    MODE_IDS.iter().map(|id| Ok(single_table(inp, id)?.rows.iter().map(|r| r.ours.map_or(0.0, |o| (o / r.thesis - 1.0).abs())).collect())).collect()
 }
 
 /// The objective at `inp` ([`objective_of`] its [`target_tables`], the same sum in the same
@@ -141,12 +160,6 @@ pub fn to_x(u: &[f64]) -> Vec<f64> {
 fn objective(base: &Inputs, u: &[f64], cutoff: f64) -> f64 {
     EVALUATIONS.fetch_add(1, Ordering::Relaxed);
     objective_below(&base.calibrated(&to_x(u)), cutoff)
-}
-
-/// Table `id`'s rms ln(ours/thesis) at the unit-cube point `u`.
-fn rms_alone(base: &Inputs, u: &[f64], id: &str) -> Option<f64> {
-    EVALUATIONS.fetch_add(1, Ordering::Relaxed);
-    single_table(&base.calibrated(&to_x(u)), id).ok()?.rms_log()
 }
 
 /// Members of the differential evolution (3 per unknown).
@@ -336,22 +349,62 @@ impl Traced<'_> {
     }
 }
 
-/// The joint fit's searches on the identified `base` (`starts` local ones, the identified point
-/// first, and the global one last), on the coarse grid.
+/// Unknowns the first stage of the joint fit holds at the identification: the engine's mount
+/// geometry, which identify-ride fitted to each machine's frequencies.
+const HELD_IN_STAGE_1: [&str; 4] = ["l_ef", "l_er", "hm_e", "h_em"];
+/// Per-machine unknowns the first stage keeps per machine: each machine drove its own track.
+const PER_MACHINE_IN_STAGE_1: [&str; 1] = ["track"];
+
+/// The first stage's coordinates: for every unknown, the index of the stage-1 coordinate it
+/// takes (a pair of machine values tied to one), or None where it is held at the identification.
+fn stage_1_coordinates() -> Vec<Option<usize>> {
+    let mut names: Vec<String> = Vec::new();
+    UNKNOWNS
+        .iter()
+        .map(|u| {
+            let (base, machine) = fmu_ride::calibration::split_machine(u.name);
+            if machine.is_some() && HELD_IN_STAGE_1.contains(&base) {
+                return None;
+            }
+            let key = if machine.is_some() && !PER_MACHINE_IN_STAGE_1.contains(&base) { base } else { u.name };
+            Some(names.iter().position(|n| n == key).unwrap_or_else(|| {
+                names.push(key.to_string());
+                names.len() - 1
+            }))
+        })
+        .collect()
+}
+
+/// The joint fit's searches on the identified `base`, on the coarse grid, in two stages.
+/// 1. The shared fit: the per-machine unknowns tied to one value for both machines (but the
+///    track levels) and the engine geometry held at the identification; `starts` local searches,
+///    the identified point first, and the global one.
+/// 2. Every unknown free: the local search from the two best points of stage 1. Stage 2 can only
+///    improve on stage 1, so a machine's own value is used only where it fits better.
 pub fn joint_runs(base: &Inputs, starts: usize, evals: usize, seed: u64) -> Vec<Run> {
-    let u0: Vec<f64> = identified_point(base).iter().zip(&UNKNOWNS).map(|(v, k)| (v - k.lo) / (k.hi - k.lo)).collect();
+    let full0: Vec<f64> = identified_point(base).iter().zip(&UNKNOWNS).map(|(v, k)| (v - k.lo) / (k.hi - k.lo)).collect();
+    let coords = stage_1_coordinates();
+    let n1 = coords.iter().flatten().max().map_or(0, |m| m + 1);
+    // A tied coordinate starts at its last member's identified value (the 6cyl machine's).
+    let mut u0 = vec![0.0; n1];
+    for (c, v) in coords.iter().zip(&full0) {
+        if let Some(c) = c {
+            u0[*c] = *v;
+        }
+    }
+    let untie = |v: &[f64]| -> Vec<f64> { coords.iter().zip(&full0).map(|(c, x0)| c.map_or(*x0, |c| v[c])).collect() };
     let mut st = seed.max(1);
     let mut inits = vec![u0.clone()];
     for _ in 1..starts {
-        inits.push((0..UNKNOWNS.len()).map(|_| uniform(&mut st)).collect());
+        inits.push((0..n1).map(|_| uniform(&mut st)).collect());
     }
     let previous = GRID_DIVISOR.swap(8, Ordering::Relaxed);
-    let f = |v: &[f64], cutoff: f64| objective(base, v, cutoff);
+    let f = |v: &[f64], cutoff: f64| objective(base, &untie(v), cutoff);
     // The global start (differential evolution over the whole cube with the identified point
     // among its members, polished by the local search) runs first, beside the local ones.
     let global = || {
         let t = Traced { f: &f, values: Default::default() };
-        let (ug, _, eg) = differential_evolution_below(&|v, c| t.eval(v, c), UNKNOWNS.len(), DE_POPULATION, std::slice::from_ref(&u0), evals, seed ^ 0xDE);
+        let (ug, _, eg) = differential_evolution_below(&|v, c| t.eval(v, c), n1, 3 * n1, std::slice::from_ref(&u0), evals, seed ^ 0xDE);
         let (ug, jg, ep) = nelder_mead_below(&|v, c| t.eval(v, c), &ug, 0.05, evals / 2);
         Run { start: "differential evolution".into(), u: ug, objective: jg, evaluations: eg + ep, trace: t.trace() }
     };
@@ -365,6 +418,24 @@ pub fn joint_runs(base: &Inputs, starts: usize, evals: usize, seed: u64) -> Vec<
     let mut runs: Vec<Run> = (0..=inits.len()).into_par_iter().map(|k| if k == 0 { global() } else { local(k - 1, &inits[k - 1]) }).collect();
     // The local starts first, as reported.
     runs.rotate_left(1);
+    for r in &mut runs {
+        r.u = untie(&r.u);
+    }
+    let mut order: Vec<usize> = (0..runs.len()).collect();
+    order.sort_by(|a, b| runs[*a].objective.total_cmp(&runs[*b].objective));
+    let full = |v: &[f64], cutoff: f64| objective(base, v, cutoff);
+    let polished: Vec<Run> = order
+        .iter()
+        .take(2)
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|&k| {
+            let t = Traced { f: &full, values: Default::default() };
+            let (u, j, e) = nelder_mead_below(&|v, c| t.eval(v, c), &runs[k].u, 0.05, evals);
+            Run { start: format!("every unknown free, from {}", runs[k].start), u, objective: j, evaluations: e, trace: t.trace() }
+        })
+        .collect();
+    runs.extend(polished);
     GRID_DIVISOR.store(previous, Ordering::Relaxed);
     runs
 }
@@ -374,30 +445,58 @@ pub fn best_run(runs: &[Run]) -> Result<&Run, String> {
     runs.iter().min_by(|a, b| a.objective.total_cmp(&b.objective)).ok_or_else(|| "no calibration start".into())
 }
 
-/// Each table's lowest rms alone: a relaxation (the other tables, the cell tolerances and the
-/// modes ignored; only the bounds kept), searched globally (differential evolution with the
-/// joint optimum `best` among its members, then the local search from its best). A table whose
-/// lowest rms alone is above the target cannot meet it jointly, as far as this search finds.
-pub fn alone_searches(base: &Inputs, best: &[f64], evals: usize, seed: u64) -> Vec<Alone> {
+/// The modal tables, whose frequencies the joint fit holds in their band.
+const MODE_IDS: [&str; 2] = ["4-2", "4-3"];
+
+/// Table `id`'s squared rms at `u`, plus, with `held` (per mode table and row, the deviation
+/// each natural frequency is allowed), the joint objective's penalty on every mode beyond it.
+/// The penalty starts at the allowance, not inside it as in the joint fit, so that every point
+/// that keeps the modes costs nothing and the search's minimum bounds the table's rms over them.
+fn alone_objective(base: &Inputs, u: &[f64], id: &str, held: Option<&[Vec<f64>]>) -> f64 {
+    EVALUATIONS.fetch_add(1, Ordering::Relaxed);
+    let inp = base.calibrated(&to_x(u));
+    let Some(rms) = single_table(&inp, id).ok().and_then(|t| t.rms_log()) else { return f64::INFINITY };
+    let mut j = rms * rms;
+    for (m, allowed) in MODE_IDS.iter().zip(held.into_iter().flatten()) {
+        match single_table(&inp, m) {
+            Ok(t) => j += mode_penalty(&t, &|i| allowed[i]),
+            Err(_) => return f64::INFINITY,
+        }
+    }
+    j
+}
+
+/// Each table's lowest rms alone, two relaxations of the joint problem searched globally
+/// (differential evolution with the joint optimum `best` among its members, then the local
+/// search from its best): the other tables and the cell tolerances ignored, and either the modes
+/// ignored too (only the bounds kept) or, for the rms tables, the modes held: each within issue
+/// 3's band, or within its deviation at `best` where that is wider (the 4cyl engine's, which no
+/// parameter set places), so `best` itself keeps them. A table whose lowest rms alone is above
+/// a target cannot meet it jointly, as far as this search finds; with the modes held, not
+/// without moving a natural frequency beyond what the joint fit allows it.
+pub fn alone_searches(base: &Inputs, best: &[f64], evals: usize, seed: u64) -> Result<Vec<Alone>, String> {
+    let allowed: Vec<Vec<f64>> = mode_deviations(&base.calibrated(&to_x(best)))?.into_iter().map(|t| t.into_iter().map(|d| d.max(MODE_BAND)).collect()).collect();
     let previous = GRID_DIVISOR.swap(8, Ordering::Relaxed);
-    let alone = TARGET_IDS
+    let searches: Vec<(&str, bool)> = TARGET_IDS.iter().map(|id| (*id, false)).chain(TARGET_IDS.iter().filter(|id| !MODE_IDS.contains(id)).map(|id| (*id, true))).collect();
+    let alone = searches
         .par_iter()
-        .map(|id| {
-            let f = |v: &[f64]| rms_alone(base, v, id).map_or(f64::INFINITY, |r| r * r);
+        .map(|&(id, modes_held)| {
+            let f = |v: &[f64]| alone_objective(base, v, id, modes_held.then_some(allowed.as_slice()));
             let (u1, _, _) = differential_evolution(&f, UNKNOWNS.len(), DE_POPULATION, &[best.to_vec()], ALONE_DE_FACTOR * evals, seed ^ 0xA1);
             let (u2, j2, _) = nelder_mead(&f, &u1, 0.05, evals / 2);
-            Alone { table: id.to_string(), rms: j2.sqrt(), x: to_x(&u2) }
+            Alone { table: id.to_string(), rms: j2.sqrt(), x: to_x(&u2), modes_held }
         })
-        .collect();
+        .collect::<Vec<_>>();
     GRID_DIVISOR.store(previous, Ordering::Relaxed);
-    alone
+    // Reported at full resolution, as the joint fit's tables are.
+    alone.into_iter().map(|a| Ok(Alone { rms: single_table(&base.calibrated(&a.x), &a.table)?.rms_log().unwrap_or(f64::INFINITY), ..a })).collect()
 }
 
 /// Fits the unknowns on the identified `base`; `starts` includes the identified point.
 pub fn calibrate(base: &Inputs, starts: usize, evals: usize, seed: u64, command: &str) -> Result<Fit, String> {
     let runs = joint_runs(base, starts, evals, seed);
     let best = best_run(&runs)?;
-    let alone = alone_searches(base, &best.u, evals, seed);
+    let alone = alone_searches(base, &best.u, evals, seed)?;
     let calibration = Calibration { command: command.into(), seed, starts, evaluations: runs.iter().map(|r| r.evaluations).sum(), x: to_x(&best.u), alone };
     score(base, calibration)
 }
@@ -432,6 +531,20 @@ mod tests {
         // A seed member is kept: a budget of one generation returns the better of it and the rest.
         let g = |u: &[f64]| u.iter().map(|x| (x - 0.9).powi(2)).sum::<f64>();
         assert_eq!(differential_evolution(&g, 6, 36, &[vec![0.9; 6]], 36, 7).1, 0.0);
+    }
+
+    /// Stage 1 is the shared fit of the earlier calibrations: 21 coordinates, each machine pair
+    /// tied but the track levels, the engine geometry held at the identification.
+    #[test]
+    fn the_first_stage_is_the_shared_fit() {
+        let c = stage_1_coordinates();
+        let at = |n: &str| c[UNKNOWNS.iter().position(|u| u.name == n).unwrap()];
+        assert_eq!(c.iter().filter(|c| c.is_none()).count(), 8);
+        assert_eq!(c.iter().flatten().max().map(|m| m + 1), Some(21));
+        assert_eq!(at("kx_e4"), at("kx_e6"));
+        assert_ne!(at("track4"), at("track6"));
+        assert_ne!(at("kx_e4"), at("kx_c"));
+        assert!(at("l_ef4").is_none() && at("h_em6").is_none());
     }
 
     fn committed_inputs() -> Inputs {

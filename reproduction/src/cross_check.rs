@@ -59,7 +59,7 @@ pub fn run(inp: &Inputs, scratch: &Path, quick: bool) -> Result<(String, Vec<Sta
     let syms: Vec<String> = CHANNELS.iter().map(|c| c.0.to_string()).collect();
     // The FMU reports its body and cab at the c.g. (not at the thesis's sensors), on the
     // Terrain FMU's built-in track: the printed spectrum.
-    let at_cg = Inputs { layout: fmu_ride::calibration::SensorLayout::default(), excitation: super::tables::nominal_excitation(&inp.thesis)?, ..inp.clone() };
+    let at_cg = Inputs { layouts: [fmu_ride::calibration::SensorLayout::default(); 2], excitation: super::tables::nominal_excitation(&inp.thesis)?, ..inp.clone() };
     let lin = transit_values(&at_cg, Machine::SixCyl, Variant::Dof12, &syms)?;
     let _ = writeln!(md, "6cyl, 12-DOF, cushion seat, {speed_kmh} km/h on the identified track (built-in terrain, seed 1), step 1 ms, {} s recorded after {from} s; every Ride.fmu parameter and the cushion set from the data the library uses. Band rms 0.5-20 Hz from a Welch PSD (0.25 Hz resolution, 75% overlap) vs the frequency-domain rms (Eqs 4.12-4.17, 5.1). Tolerance {:.0}% (statistics of a finite random record: a 30 s record deviates by about 10%, the 120 s record by about 2%).\n\n| sensor | co-simulation | frequency domain | deviation | verdict |\n|---|---|---|---|---|", stop - from, 100.0 * TOLERANCE);
     // The deviation of largest magnitude, with its sign.

@@ -67,6 +67,8 @@ fn experiment(speed_kmh: f64) -> String {
 }
 
 fn terrain(n0: f64, s0: f64, w1: f64, w2: f64, speed_kmh: f64, wheelbase: f64) -> String {
+    // l_d + l_t in floating point (1.6 + 1.3 = 2.9000000000000004) to the nanometre.
+    let wheelbase = (wheelbase * 1e9).round() / 1e9;
     format!("\n[signals.terrain]\nkind = \"terrain\"\nprofile = \"two-slope\"\ncustom_n0 = {n0:?}   # cycle/m\ncustom_s0 = {s0:?}   # m^3, S_g(n0)\ncustom_w1 = {w1:?}\ncustom_w2 = {w2:?}\nlength = {PERIOD_M:?}          # m, period of the profile\nseed = 1\nspeed_kmh = {speed_kmh:?}\nwheelbase = {wheelbase:?}      # m, l_d + l_t (Table 4-1)\n")
 }
 

@@ -95,8 +95,8 @@ pub struct Inputs {
     pub thesis: Thesis,
     /// Road-class level, track levels and slope (nominal: the thesis's printed spectra).
     pub excitation: Excitation,
-    /// Where the thesis's body, platform and seat-pad sensors sit (both machines).
-    pub layout: SensorLayout,
+    /// Where the thesis's body, platform and seat-pad sensors sit on each machine [4cyl, 6cyl].
+    pub layouts: [SensorLayout; 2],
     pub p4: RideParams,
     pub s4: SeatLinear,
     pub p6: RideParams,
@@ -118,19 +118,26 @@ impl Inputs {
         };
         let ((p4, s4), (p6, s6)) = (data(Machine::FourCyl)?, data(Machine::SixCyl)?);
         let excitation = nominal_excitation(&thesis)?;
-        Ok(Inputs { thesis, excitation, layout: SensorLayout::default(), p4, s4, p6, s6 })
+        Ok(Inputs { thesis, excitation, layouts: [SensorLayout::default(); 2], p4, s4, p6, s6 })
     }
     /// These (identified) inputs with a calibration vector applied (fmu_ride::calibration).
     pub fn calibrated(&self, x: &[f64]) -> Self {
         let mut inp = self.clone();
-        for (p, s) in [(&mut inp.p4, &mut inp.s4), (&mut inp.p6, &mut inp.s6)] {
-            let (q, k_h, c_h) = calibration::apply(p, s.m_h, x);
+        for (m, (p, s)) in Machine::all().into_iter().zip([(&mut inp.p4, &mut inp.s4), (&mut inp.p6, &mut inp.s6)]) {
+            let (q, k_h, c_h) = calibration::apply(m, p, s.m_h, x);
             *p = q;
             (s.k_h, s.c_h) = (k_h, c_h);
         }
         inp.excitation = calibration::excitation(x);
-        inp.layout = calibration::sensor_layout(x);
+        inp.layouts = Machine::all().map(|m| calibration::sensor_layout(x, m));
         inp
+    }
+    /// Where the thesis's sensors sit on machine `m`.
+    pub fn layout(&self, m: Machine) -> &SensorLayout {
+        &self.layouts[match m {
+            Machine::FourCyl => 0,
+            Machine::SixCyl => 1,
+        }]
     }
     /// The identified test track of section 4.2.2 under which machine `m` drove Tables 4-4/4-5,
     /// as a temporal PSD at `speed` m/s. A slope N2 other than the printed one turns about the
@@ -220,7 +227,7 @@ pub fn transit_values(inp: &Inputs, m: Machine, v: Variant, syms: &[String]) -> 
     let th = &inp.thesis;
     let (p, s) = inp.machine(m);
     let speed = th.f64(&["track", "speed_kmh"])? / 3.6;
-    let veh = Vehicle::assemble(p, v, Some(s))?.with_sensor_layout(&inp.layout);
+    let veh = Vehicle::assemble(p, v, Some(s))?.with_sensor_layout(inp.layout(m));
     let tr = Travel { vehicle: &veh, wheelbase: p.l_d + p.l_t, speed };
     let names: Vec<&str> = syms.iter().filter_map(|s| identify::sensor_for(s)).collect();
     let psd = inp.track_psd(m, speed)?;
@@ -337,14 +344,14 @@ pub struct Operating<'a> {
     /// Level factor on every class's geometric-mean PSD (the calibrated `road`).
     pub road: f64,
     pub classes: RoadClasses,
-    /// Where the platform IMU sits (the one of Tables 4-4/4-5).
+    /// Where the 6cyl machine's sensors sit (the platform IMU of Tables 4-4/4-5).
     pub layout: SensorLayout,
 }
 
 impl<'a> Operating<'a> {
     /// The adopted road for these inputs.
     pub fn of(inp: &'a Inputs) -> Self {
-        Operating { th: &inp.thesis, road: inp.excitation.road, classes: RoadClasses::TwoSlope, layout: inp.layout }
+        Operating { th: &inp.thesis, road: inp.excitation.road, classes: RoadClasses::TwoSlope, layout: *inp.layout(Machine::SixCyl) }
     }
     /// Temporal PSD (per Hz) of road class `class` at `v` m/s.
     pub fn road_psd(&self, class: &str, v: f64) -> Result<impl Fn(f64) -> f64 + use<>, String> {

@@ -73,9 +73,9 @@ fn the_adopted_set_is_the_committed_calibration_on_the_identification_and_fits_b
     // The fit's first start is the identification, every unknown known by name.
     let x0 = reproduction::calibrate::identified_point(&base);
     assert!(x0.iter().all(|v| v.is_finite()), "{x0:?}");
-    // It is the 6cyl identification (one set serves both machines): every 6cyl table is the
+    // It is the identification (a shared unknown takes the 6cyl value): every 6cyl table is the
     // identification's, with the sensors where x0 puts them (the platform IMU on the floor).
-    let at_identified_sensors = Inputs { layout: fmu_ride::calibration::sensor_layout(&x0), ..base.clone() };
+    let at_identified_sensors = Inputs { layouts: Machine::all().map(|m| fmu_ride::calibration::sensor_layout(&x0, m)), ..base.clone() };
     let (at_x0, ident) = (reproduction::calibrate::target_tables(&base.calibrated(&x0)).unwrap(), reproduction::calibrate::target_tables(&at_identified_sensors).unwrap());
     for (a, b) in at_x0.iter().zip(&ident).filter(|(a, _)| a.id != "4-2" && a.id != "4-4") {
         let rms = |t: &reproduction::tables::Table| t.rms_log().unwrap();
@@ -89,7 +89,9 @@ fn the_adopted_set_is_the_committed_calibration_on_the_identification_and_fits_b
         assert_eq!(*s, fmu_ride::analysis::SeatLinear::for_machine(m).unwrap(), "{}", m.key());
         assert_eq!(fit.inputs.machine(m).0, p);
     }
-    assert_eq!(inp.layout, fmu_ride::calibration::SensorLayout::committed().unwrap());
+    for m in Machine::all() {
+        assert_eq!(*inp.layout(m), fmu_ride::calibration::SensorLayout::committed(m).unwrap(), "{}", m.key());
+    }
     // Re-evaluated at full resolution: the calibration fits the nine tables better than the
     // frequency identification alone.
     assert_eq!(reproduction::calibrate::target_tables(&fit.inputs).unwrap().len(), 10, "the nine target tables and 5-4");

@@ -41,15 +41,15 @@ pub(super) fn calibration(t: &mut Table) -> Result<()> {
         .collect::<Vec<_>>()
         .join("; ");
     t.row(
-        &format!("`{command}`: joint fit ({starts} local starts + 1 global, {evals} evaluations per local search, seed {seed})"),
+        &format!("`{command}`: joint fit ({starts} local starts + 1 global on the shared unknowns, then every unknown free from the best two; {evals} evaluations per local search, seed {seed})"),
         secs(wall),
         format!("{}; objective {:.6} on the fit's grid; {cores} cores; load average before {load}; {starts_note}", cost(wall, cpu, n), best.objective),
     );
-    let (wall_a, cpu_a, n_a, alone) = measured(|| Ok(calibrate::alone_searches(&base, &best.u, evals, seed)))?;
+    let (wall_a, cpu_a, n_a, alone) = measured(|| calibrate::alone_searches(&base, &best.u, evals, seed))?;
     t.row(
-        "`--calibrate`: lowest rms of each table alone (9 global searches)",
+        &format!("`--calibrate`: lowest rms of each table alone ({} global searches: modes ignored, and held)", alone.len()),
         secs(wall_a),
-        format!("{}; rms {}; load average after {}", cost(wall_a, cpu_a, n_a), alone.iter().map(|a| format!("{} {:.4}", a.table, a.rms)).collect::<Vec<_>>().join(", "), loadavg()),
+        format!("{}; rms {}; load average after {}", cost(wall_a, cpu_a, n_a), alone.iter().map(|a| format!("{}{} {:.4}", a.table, if a.modes_held { " (modes held)" } else { "" }, a.rms)).collect::<Vec<_>>().join(", "), loadavg()),
     );
     let c = fmu_ride::calibration::Calibration { command, seed, starts, evaluations: runs.iter().map(|r| r.evaluations).sum(), x: calibrate::to_x(&best.u), alone };
     let (wall_s, cpu_s, _, fit) = measured(|| calibrate::score(&base, c))?;
