@@ -231,7 +231,7 @@ enum Command {
         #[arg(long)]
         quick: bool,
         /// Instead of reproducing, fit the joint calibration of the omitted parameters (seeded,
-        /// reproducible, about 6 min on 2 idle cores) and write fmu-ride/data/calibration.toml, the adopted
+        /// reproducible, about 11 min on 2 idle cores) and write fmu-ride/data/calibration.toml, the adopted
         /// parameter set; rerun scripts/reproduce.sh afterwards (it rebuilds the FMUs)
         #[arg(long)]
         calibrate: bool,

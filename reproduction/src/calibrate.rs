@@ -379,7 +379,8 @@ fn stage_1_coordinates() -> Vec<Option<usize>> {
 /// 1. The shared fit: the per-machine unknowns tied to one value for both machines (but the
 ///    track levels) and the engine geometry held at the identification; `starts` local searches,
 ///    the identified point first, and the global one.
-/// 2. Every unknown free: the local search from the two best points of stage 1. Stage 2 can only
+/// 2. Every unknown free: the local search from the two best points of stage 1 (in parallel,
+///    half a local start's budget each). Stage 2 can only
 ///    improve on stage 1, so a machine's own value is used only where it fits better.
 pub fn joint_runs(base: &Inputs, starts: usize, evals: usize, seed: u64) -> Vec<Run> {
     let full0: Vec<f64> = identified_point(base).iter().zip(&UNKNOWNS).map(|(v, k)| (v - k.lo) / (k.hi - k.lo)).collect();
@@ -431,7 +432,10 @@ pub fn joint_runs(base: &Inputs, starts: usize, evals: usize, seed: u64) -> Vec<
         .into_par_iter()
         .map(|&k| {
             let t = Traced { f: &full, values: Default::default() };
-            let (u, j, e) = nelder_mead_below(&|v, c| t.eval(v, c), &runs[k].u, 0.05, evals);
+            // Half a local start's budget: the first half brings 96% of its gain (measured: 5.7775
+            // -> 5.5596 after 3000 evaluations, 5.5514 after 6000), and the joint fit stays under
+            // 5 minutes on 2 cores.
+            let (u, j, e) = nelder_mead_below(&|v, c| t.eval(v, c), &runs[k].u, 0.05, evals / 2);
             Run { start: format!("every unknown free, from {}", runs[k].start), u, objective: j, evaluations: e, trace: t.trace() }
         })
         .collect();

@@ -157,12 +157,12 @@ pub fn identification(_inp: &Inputs, tables: &[Table]) -> Result<String, String>
     let _ = writeln!(s, "| parameter group | frequency identification | joint calibration |\n|---|---|---|");
     for (g, now, then) in [
         ("cab mount positions l_cf, l_cr; heights h_c, h_cm", "Tables 4-2/4-3 (z_c, phi_c, x_c modes)", "with Tables 4-4/4-5 phi_c, x_c and Tables 5-1, 5-3 pitch and fore-aft columns"),
-        ("sensor positions (body IMU, platform IMU, seat pad; Eq 4.16)", "at the c.g.", "Tables 4-4/4-5: the 7-DOF fore-aft cells (pitch at the sensor height), z_b, z_c, x_h"),
-        ("engine mount positions l_ef, l_er; heights h_e, h_em", "Tables 4-2/4-3 (z_e, phi_e, x_e modes)", "not calibrated: no rms table has an engine sensor"),
-        ("mount damping (z and x), engine and cab", "assumption zeta = 0.05 (natural rubber)", "peak heights: Tables 4-4/4-5 z_c, z_h; Table 5-1 a vs a_w; Table 5-3"),
+        ("sensor positions (body IMU, platform IMU, seat pad; Eq 4.16)", "at the c.g.", "Tables 4-4/4-5: the 7-DOF fore-aft cells (pitch at the sensor height), z_b, z_c, x_h; the body IMU's offset per machine (one mounting place, two body c.g.)"),
+        ("engine mount positions l_ef, l_er; heights h_e, h_em", "Tables 4-2/4-3 (z_e, phi_e, x_e modes)", "per machine, with every table through the engine's coupling to the body (no rms table has an engine sensor), the modes held in their band"),
+        ("mount damping (z and x), engine and cab", "assumption zeta = 0.05 (natural rubber)", "peak heights: Tables 4-4/4-5 z_c, z_h; Table 5-1 a vs a_w; Table 5-3; the engine's per machine"),
         ("vehicle cushion k_h, c_h (Tables 4-2..4-5, floor tables)", "k_h from the z_h mode; c_h assumption zeta 0.25", "Tables 4-4/4-5 z_h together with the z_h mode; zeta_h also by Table 5-4"),
         ("Table 5-4's softer cushion", "-", "Table 4-1's k_h = 22 kN/m as printed (section 5.2.3: 'an unsuspended seat comprising a softer cushion'), the vehicle cushion's zeta_h"),
-        ("longitudinal stiffness ratios and damping", "x_b, x_e, x_c modes (12-DOF); damping with the vertical c/k", "fore-aft columns of Tables 4-4/4-5, 5-1..5-6"),
+        ("longitudinal stiffness ratios and damping", "x_b, x_e, x_c modes (12-DOF); damping with the vertical c/k", "fore-aft columns of Tables 4-4/4-5, 5-1..5-6; the engine mount and tire ratios per machine"),
         ("road classes behind Table 5-1", "the two-slope classes of Eq 1.9 (N2 = 1.5, confirmed by the speed trend) at their geometric means (interpretation)", "one level factor for all classes (Tables 5-1..5-6)"),
         ("track spectrum per machine", "the printed one for both (N1 = 3, N2 = 4)", "one level factor per machine and one slope N2 above Omega_0 (Tables 4-4/4-5: z_ff against z_a sets the slope)"),
         ("drum mass, articulation geometry (Tables 5-6/5-7)", "interpretations stated under the tables", "not calibrated"),

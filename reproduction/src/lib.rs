@@ -262,7 +262,7 @@ fn calibration_section(base: &Inputs, fit: &calibrate::Fit, tables: &[Table], su
     let soft = calibrate::target_tables(&base.calibrated(&x))?;
     let _ = writeln!(md, "The same calibration with Table 4-1's printed cushion k_h = {printed} N/m (f_h = {:.2} Hz instead of {:.2} Hz), the other reading of the cushion contradiction (objective {:.3} instead of {:.3}):\n\n{}", x[i], c.x[i], calibrate::objective_of(&soft), fit.objective, report::summary(&soft, &fit.tables.iter().map(|t| t.id).collect::<Vec<_>>()));
     if !c.alone.is_empty() {
-        let _ = writeln!(md, "Each model table's lowest rms ln(ours/thesis) alone: two relaxations of the joint problem (the other tables and the cell tolerances ignored; the same unknowns and bounds), searched globally (differential evolution over the whole bounded space with the joint optimum among its members, twice the joint start's budget, then the local search from its best; coarse grid). *Modes ignored*: the natural-frequency band ignored too. *Modes held*: every natural frequency of Tables 4-2/4-3 held in its band, as the joint fit holds them. A table above {} here cannot meet the target jointly either, as far as this search finds: no parameter set within the bounds (and, in the second column, the band) brings it there even at the cost of every other table.\n\n| table | joint fit | lowest alone, modes ignored | lowest alone, modes held | reachable alone (modes ignored) |\n|---|---|---|---|---|", report::RMS_LOG_TARGET);
+        let _ = writeln!(md, "Each model table's lowest rms ln(ours/thesis) alone: two relaxations of the joint problem (the other tables and the cell tolerances ignored; the same unknowns and bounds), searched globally (differential evolution over the whole bounded space with the joint optimum among its members, twice the joint start's budget, then the local search from its best; coarse grid). *Modes ignored*: the natural-frequency band ignored too. *Modes held*: every natural frequency of Tables 4-2/4-3 held within the 3% band, or within its deviation in the joint fit where that is wider (the 4cyl engine's, which no parameter set places), as the joint fit holds them. A table above {} here cannot meet the target jointly either, as far as this search finds: no parameter set within the bounds (and, for the held column, the modes' band) brings it there even at the cost of every other table; the modes-ignored optima pay for it with natural frequencies far out of band (the occupant mode z_h among them).\n\n| table | joint fit | lowest alone, modes ignored | lowest alone, modes held | reachable alone (modes ignored) |\n|---|---|---|---|---|", report::RMS_LOG_TARGET);
         let mut limits = String::new();
         for a in c.alone.iter().filter(|a| !a.modes_held) {
             let joint = tables.iter().find(|x| x.id == a.table).and_then(|x| x.rms_log()).unwrap_or(f64::NAN);
@@ -280,6 +280,17 @@ fn calibration_section(base: &Inputs, fit: &calibrate::Fit, tables: &[Table], su
         }
         if !limits.is_empty() {
             let _ = writeln!(md, "\nWhat keeps a table above the target even alone (its best point's vector is in `calibration.toml`, [alone]):\n\n{limits}");
+        }
+        // The trade: every table at each table's own best point with the modes held.
+        let held: Vec<&fmu_ride::calibration::Alone> = c.alone.iter().filter(|a| a.modes_held).collect();
+        if !held.is_empty() {
+            let ids: Vec<&str> = tables.iter().filter(|t| t.target).map(|t| t.id).collect();
+            let _ = writeln!(md, "\nWhat each table's own best (modes held) costs the others: every target table's rms at that point (full resolution; the joint fit's row first).\n\n| point | {} |\n|---|{}", ids.join(" | "), "---|".repeat(ids.len()));
+            let row = |ts: &[Table]| ids.iter().map(|id| ts.iter().find(|t| t.id == *id).and_then(|t| t.rms_log()).map_or("-".into(), |r| format!("{r:.3}"))).collect::<Vec<String>>().join(" | ");
+            let _ = writeln!(md, "| joint fit | {} |", row(tables));
+            for h in held {
+                let _ = writeln!(md, "| best for {} | {} |", h.table, row(&calibrate::target_tables(&base.calibrated(&h.x))?));
+            }
         }
         let _ = writeln!(md);
     }
