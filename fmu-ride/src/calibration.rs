@@ -266,6 +266,20 @@ mod tests {
     use super::*;
     use crate::params::DataFile;
 
+    /// An unknown the frequency identification also fits keeps identify-ride's bounds (the
+    /// bounds are physical limits of the part, whichever fit searches them).
+    #[test]
+    fn bounds_shared_with_the_identification_are_the_same() {
+        let mut shared = 0;
+        for u in &UNKNOWNS {
+            if let Some(i) = crate::identify::UNKNOWNS.iter().find(|i| i.name == split_machine(u.name).0) {
+                assert_eq!((u.lo, u.hi), (i.lo, i.hi), "{}", u.name);
+                shared += 1;
+            }
+        }
+        assert_eq!(shared, 20, "unknowns fitted by both");
+    }
+
     /// A machine's own unknown moves that machine's parameters only; a shared one both.
     #[test]
     fn a_machine_s_own_unknown_moves_only_that_machine() {
